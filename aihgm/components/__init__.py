@@ -1,0 +1,1 @@
+"""Robotics components that live in a level's policy prior (impedance, minimum-jerk MPC, IK, ...)."""
