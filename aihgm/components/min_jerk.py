@@ -118,58 +118,65 @@ def segment_costs(xa, xb, h):
     return np.einsum("...i,...ij,...j->...", d, gramian_inv(h), d)
 
 
-def interior_precision(h):
+def interior_precision(h, banded=False):
     r"""Precision :math:`\Lambda` of the interior knot states :math:`z = (x_1..x_{n-1})` for segments ``h`` (n,).
 
     :math:`\sum_k d_k^\top W(h_k)^{-1} d_k = z^\top \Lambda z + \text{(linear in } z) + \text{const}`, so for the
     unconstrained optimum :math:`z_f`, the cost of any :math:`z` is :math:`J(z_f) + (z-z_f)^\top\Lambda(z-z_f)`.
     Block tridiagonal: :math:`\Lambda_{jj} = M_{j-1} + \Phi_j^\top M_j \Phi_j`,
-    :math:`\Lambda_{j,j+1} = -\Phi_j^\top M_j`, :math:`M_k = W(h_k)^{-1}`. Shape ``(3(n-1), 3(n-1))``.
+    :math:`\Lambda_{j,j+1} = -\Phi_j^\top M_j`, :math:`M_k = W(h_k)^{-1}`. Dense ``(3(n-1), 3(n-1))``, or with
+    ``banded=True`` the upper band in LAPACK storage ``(6, 3(n-1))`` (``ab[5 + i - j, j] = \Lambda_{ij}``).
     """
     h = np.asarray(h, float)
     n = h.size
     M, P = gramian_inv(h), transition(h)
     PtM = np.swapaxes(P, -1, -2) @ M
-    out = np.zeros((3 * (n - 1), 3 * (n - 1)))
-    for j in range(1, n):  # interior knot j sits at rows 3(j-1)
-        r = 3 * (j - 1)
-        out[r : r + 3, r : r + 3] = M[j - 1] + PtM[j] @ P[j]
-        if j < n - 1:
-            out[r : r + 3, r + 3 : r + 6] = -PtM[j]
-            out[r + 3 : r + 6, r : r + 3] = -PtM[j].T
-    return out
+    diag = M[:-1] + PtM[1:] @ P[1:]  # (n-1, 3, 3)
+    off = -PtM[1:-1]  # (n-2, 3, 3): block (j, j+1)
+    m = 3 * (n - 1)
+    dense = np.zeros((n - 1, 3, n - 1, 3))
+    j = np.arange(n - 1)
+    dense[j, :, j, :] = diag
+    dense[j[:-1], :, j[:-1] + 1, :] = off
+    dense[j[:-1] + 1, :, j[:-1], :] = np.swapaxes(off, -1, -2)
+    dense = dense.reshape(m, m)
+    if not banded:
+        return dense
+    ab = np.zeros((6, m))
+    for u in range(6):
+        ab[5 - u, u:] = np.diagonal(dense, u)
+    return ab
 
 
-def box_qp(S, lo, hi, active=None, max_iter=50, tol=1e-12):
-    r"""Solve :math:`\min_\delta \tfrac12 \delta^\top S^{-1} \delta` s.t. :math:`lo \le \delta \le hi` (``S`` SPD).
+def box_qp(columns, lo, hi, scale, active=None, max_iter=50, tol=1e-12):
+    r"""Solve :math:`\min_\delta \tfrac12 \delta^\top \Lambda \delta` s.t. :math:`lo \le \delta \le hi` (``Λ`` SPD).
 
-    Primal-dual active set (Hintermüller, Ito & Kunisch 2002, SIAM J. Optim. 13(3)) with the inverse Hessian
-    ``S`` cached: for an active set :math:`\mathcal A` with bound values :math:`b`, the stationarity
-    :math:`S^{-1}\delta = \lambda`, :math:`\lambda_{\bar{\mathcal A}} = 0` gives
-    :math:`\lambda_{\mathcal A} = S_{\mathcal A\mathcal A}^{-1} b`, :math:`\delta = S_{:,\mathcal A}\lambda_{\mathcal A}`
-    (one small solve per iteration). The set is updated with
-    :math:`\lambda_i S_{ii} + (lo_i - \delta_i) > 0` (lower) and :math:`\lambda_i S_{ii} + (hi_i - \delta_i) < 0`
-    (upper); when it no longer changes the KKT conditions hold (signs of :math:`\lambda` and feasibility).
+    Primal-dual active set (Hintermüller, Ito & Kunisch 2002, SIAM J. Optim. 13(3)) on the inverse
+    :math:`S = \Lambda^{-1}`, of which only the columns of active bounds are needed (``columns(idx)`` returns
+    :math:`S_{:,idx}`, e.g. from a cached banded Cholesky factor): for an active set :math:`\mathcal A` with bound
+    values :math:`b`, stationarity :math:`\Lambda\delta = \lambda`, :math:`\lambda_{\bar{\mathcal A}} = 0` gives
+    :math:`\lambda_{\mathcal A} = S_{\mathcal A\mathcal A}^{-1} b`, :math:`\delta = S_{:,\mathcal A}\lambda_{\mathcal A}`.
+    The set is updated with :math:`c_i\lambda_i + (lo_i - \delta_i) > 0` (lower) and
+    :math:`c_i\lambda_i + (hi_i - \delta_i) < 0` (upper), ``c = scale`` (``1/diag(Λ)`` suits); when it no longer
+    changes, the KKT conditions hold (multiplier signs and feasibility), so the result is the unique optimum.
 
     ``active``: initial guess (int8, +1 lower, -1 upper, 0 free), e.g. a warm start; default the bounds that
     :math:`\delta = 0` violates. Returns ``(delta, active, iterations, converged)``.
     """
-    d = np.diag(S)
     if active is None:
         active = np.where(lo > tol, 1, np.where(hi < -tol, -1, 0)).astype(np.int8)
     active = active.copy()
-    delta = np.zeros_like(lo)
     for it in range(1, max_iter + 1):
         idx = np.flatnonzero(active)
         lam = np.zeros_like(lo)
+        delta = np.zeros_like(lo)
         if idx.size:
             b = np.where(active[idx] > 0, lo[idx], hi[idx])
-            lam[idx] = np.linalg.solve(S[np.ix_(idx, idx)], b)
-            delta = S[:, idx] @ lam[idx]
-        else:
-            delta = np.zeros_like(lo)
-        with np.errstate(invalid="ignore"):  # inf bounds compare cleanly; no inf - inf arises
-            new = np.where(lam * d + (lo - delta) > tol, 1, np.where(lam * d + (hi - delta) < -tol, -1, 0))
+            cols = columns(idx)
+            lam[idx] = np.linalg.solve(cols[idx], b)
+            delta = cols @ lam[idx]
+        with np.errstate(invalid="ignore"):  # infinite bounds compare cleanly
+            new = np.where(scale * lam + (lo - delta) > tol, 1, np.where(scale * lam + (hi - delta) < -tol, -1, 0))
         new = new.astype(np.int8)
         if np.array_equal(new, active):
             return delta, active, it, True

@@ -40,6 +40,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from scipy.linalg import cho_solve_banded, cholesky_banded
+
 from aihgm.components.min_jerk import box_qp, interior_precision, min_jerk_gains, segment_costs
 
 _NAMES = ("position", "velocity", "acceleration")
@@ -115,32 +117,39 @@ def _bounds(name, value, n_axes):
 
 
 class _Grid:
-    """Everything that depends only on the knot segments: times, Gramian gains, scaled knot covariance."""
+    """Everything that depends only on the knot segments: times, Gramian gains, the factorised knot precision."""
 
     def __init__(self, h: np.ndarray, dt: float):
-        self.h = h
+        self.h, self.n, self._dt = h, h.size, dt
         self.times = np.concatenate([[0.0], np.cumsum(h)])
         self.times[-1] = h.sum()
         self.F, self.G = min_jerk_gains(self.times, self.times[-1])
-        self.n = h.size
-        self._dt = dt
-        self._S = None
-        self._H = None
-        self.casadi = {}
-
-    @property
-    def S(self):
-        """Inverse precision of the interior knots in scaled units (time unit ``dt``: state (p, dt v, dt^2 a))."""
-        if self._S is None:
-            self._S = np.linalg.inv(self.H)
-            self._S = 0.5 * (self._S + self._S.T)
-        return self._S
+        self._chol = None
+        self._cols: dict = {}
+        self.casadi: dict = {}
 
     @property
     def H(self):
-        if self._H is None:
-            self._H = interior_precision(self.h / self._dt)
-        return self._H
+        """Knot precision in scaled units (time unit ``dt``: state (p, dt v, dt^2 a)), dense."""
+        return interior_precision(self.h / self._dt)
+
+    def factorise(self):
+        """Banded Cholesky factor of the scaled precision (cached) and ``1/diag``."""
+        if self._chol is None:
+            ab = interior_precision(self.h / self._dt, banded=True)
+            self._chol = (cholesky_banded(ab), 1.0 / ab[-1])
+        return self._chol
+
+    def columns(self, idx):
+        """Columns ``idx`` of the inverse precision, from the cached factor; each column is solved once."""
+        missing = [i for i in idx.tolist() if i not in self._cols]
+        if missing:
+            E = np.zeros((self.factorise()[1].size, len(missing)))
+            E[missing, np.arange(len(missing))] = 1.0
+            X = cho_solve_banded((self._chol[0], False), E)
+            for k, i in enumerate(missing):
+                self._cols[i] = X[:, k]
+        return np.stack([self._cols[i] for i in idx.tolist()], axis=1)
 
 
 class MinimumJerkMPC:
@@ -170,6 +179,14 @@ class MinimumJerkMPC:
         self._grids: OrderedDict = OrderedDict()
         self._cache_size = cache_size
         self._warm: dict = {}
+
+    def prepare(self) -> "MinimumJerkMPC":
+        """Build the caches of the uniform horizons ``k dt``, ``k = 1..horizon_max`` (start-up work; optional)."""
+        for k in range(1, self.horizon_max + 1):
+            grid = self._grid(k * self.dt)
+            if grid.n > 1:
+                grid.factorise()
+        return self
 
     # -- caches -------------------------------------------------------------------------------------------------
     def _grid(self, time_to_go) -> _Grid:
@@ -241,7 +258,7 @@ class MinimumJerkMPC:
                 delta, it = None, 0
                 if self.qp_solver == "active_set":
                     guess = self._warm_guess(a, grid.n) if self.warm_start else None
-                    delta, active, it, ok = box_qp(grid.S, lo_s, hi_s, guess)
+                    delta, active, it, ok = box_qp(grid.columns, lo_s, hi_s, grid.factorise()[1], guess)
                     if ok:
                         delta = np.clip(delta, lo_s, hi_s)
                         self._warm[a] = active
