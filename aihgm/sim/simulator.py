@@ -1,0 +1,135 @@
+"""The MuJoCo simulator: the one stateful object, stepping the world at 500 Hz.
+
+The robot acts only through its joint torques (clipped at the effort limits); world mechanisms (door, belts)
+act on world bodies; the only other force on the robot is a declared, logged push. The initial pose is set once,
+at reset, with the soles resting on the ground. Everything is addressed by name.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from aihgm.body import JOINT_NAMES, geometry_extent_z
+from aihgm.body.valkyrie_table import NOMINAL_POSE
+from aihgm.worlds.world import World
+
+
+@dataclass(frozen=True)
+class Proprioception:
+    """What the robot's own sensors report at one instant (encoder noise included)."""
+
+    time: float
+    q: np.ndarray  # joint encoders, rad (Simulator.joints order)
+    dq: np.ndarray  # joint velocities, rad/s
+    pelvis_orientation: np.ndarray  # IMU quaternion (w, x, y, z)
+    pelvis_gyro: np.ndarray
+    pelvis_accelerometer: np.ndarray
+    torso_orientation: np.ndarray
+    torso_gyro: np.ndarray
+    foot_force: dict[str, np.ndarray]  # side -> 3-vector in the foot frame (missing side: amputated)
+    foot_torque: dict[str, np.ndarray]
+
+
+class Simulator:
+    """Steps a :class:`~aihgm.worlds.world.World`; reads sensors by name; applies joint torques."""
+
+    def __init__(self, world: World, seed: int = 0, encoder_noise: float = 0.0, pose: dict[str, float] | None = None):
+        self.world = world
+        self.model, self.data = world.compile()
+        self.rng = np.random.default_rng(seed)
+        self.encoder_noise = float(encoder_noise)
+        names = {self.model.joint(i).name for i in range(self.model.njnt)}
+        self.joints: tuple[str, ...] = tuple(n for n in JOINT_NAMES if n in names)
+        self._qpos = np.array([self.model.joint(n).qposadr[0] for n in self.joints])
+        self._qvel = np.array([self.model.joint(n).dofadr[0] for n in self.joints])
+        self._actuator = np.array([self.model.actuator(n).id for n in self.joints])
+        self.effort = self.model.actuator_ctrlrange[self._actuator, 1].copy()
+        self._pelvis = self.model.body("pelvis").id
+        self._base_qpos = self.model.joint("floating_base").qposadr[0]
+        self._sensor = {self.model.sensor(i).name: slice(self.model.sensor_adr[i], self.model.sensor_adr[i] + self.model.sensor_dim[i])
+                        for i in range(self.model.nsensor)}
+        self.sides = tuple(s for s in ("left", "right") if f"{s}_foot_ft:force" in self._sensor)
+        self.reset(pose)
+
+    # -- set-up -------------------------------------------------------------------------------------------------
+    def reset(self, pose: dict[str, float] | None = None) -> None:
+        """Put the robot at the world's start in ``pose`` (default: nominal stance), lowest point on the ground."""
+        mujoco.mj_resetData(self.model, self.data)
+        pose = NOMINAL_POSE if pose is None else pose
+        unknown = sorted(set(pose) - set(JOINT_NAMES))
+        if unknown:
+            raise KeyError(f"unknown joint names in pose: {', '.join(unknown)}")
+        for name, angle in pose.items():
+            if name in self.joints:
+                self.data.joint(name).qpos[0] = angle
+        x, y, heading = self.world.start
+        base = self.data.qpos[self._base_qpos:self._base_qpos + 7]
+        base[:3] = (x, y, 0.0)
+        base[3:] = (np.cos(heading / 2), 0.0, 0.0, np.sin(heading / 2))
+        mujoco.mj_kinematics(self.model, self.data)
+        robot_low, _ = self._robot_extent()
+        base[2] = -robot_low + 0.001
+        mujoco.mj_forward(self.model, self.data)
+
+    def _robot_extent(self) -> tuple[float, float]:
+        return geometry_extent_z(self.model, self.data, root=self._pelvis)
+
+    # -- sensing ------------------------------------------------------------------------------------------------
+    def sensor(self, name: str) -> np.ndarray:
+        try:
+            return self.data.sensordata[self._sensor[name]].copy()
+        except KeyError:
+            raise KeyError(f"no sensor {name!r}; known: {', '.join(self._sensor)}") from None
+
+    def sense(self) -> Proprioception:
+        d, noise = self.data, self.encoder_noise
+        q = d.qpos[self._qpos] + (self.rng.normal(0.0, noise, len(self.joints)) if noise > 0 else 0.0)
+        return Proprioception(
+            time=float(d.time), q=q, dq=d.qvel[self._qvel].copy(),
+            pelvis_orientation=self.sensor("pelvis_imu:orientation"), pelvis_gyro=self.sensor("pelvis_imu:gyro"),
+            pelvis_accelerometer=self.sensor("pelvis_imu:accelerometer"),
+            torso_orientation=self.sensor("torso_imu:orientation"), torso_gyro=self.sensor("torso_imu:gyro"),
+            foot_force={s: self.sensor(f"{s}_foot_ft:force") for s in self.sides},
+            foot_torque={s: self.sensor(f"{s}_foot_ft:torque") for s in self.sides},
+        )
+
+    # -- acting -------------------------------------------------------------------------------------------------
+    def step(self, torque: np.ndarray) -> None:
+        """Apply joint torques (``self.joints`` order, clipped at the effort limits) for one 2 ms step."""
+        torque = np.asarray(torque, dtype=float)
+        if torque.shape != (len(self.joints),):
+            raise ValueError(f"torque must have shape ({len(self.joints)},) for joints {self.joints}, got {torque.shape}")
+        if not np.all(np.isfinite(torque)):
+            raise ValueError("torque contains NaN or inf")
+        self.data.ctrl[self._actuator] = np.clip(torque, -self.effort, self.effort)
+        for mechanism in self.world.mechanisms:
+            mechanism.update(self.model, self.data)
+        mujoco.mj_step(self.model, self.data)
+
+    # -- ground truth for logs and summaries (never an input to a controller) -----------------------------------
+    @property
+    def time(self) -> float:
+        return float(self.data.time)
+
+    @property
+    def dt(self) -> float:
+        return float(self.model.opt.timestep)
+
+    def pelvis_position(self) -> np.ndarray:
+        return self.data.xpos[self._pelvis].copy()
+
+    def pelvis_tilt(self) -> float:
+        """Angle (rad) between the pelvis z axis and the vertical."""
+        return float(np.arccos(np.clip(self.data.xmat[self._pelvis][8], -1.0, 1.0)))
+
+    def joint_positions(self) -> np.ndarray:
+        return self.data.qpos[self._qpos].copy()
+
+    def mechanism_status(self) -> dict:
+        out = {}
+        for mechanism in self.world.mechanisms:
+            out.update(mechanism.status())
+        return out

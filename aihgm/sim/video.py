@@ -1,0 +1,50 @@
+"""Offscreen video of a run (``MUJOCO_GL=egl`` on headless machines), written as MP4 through imageio-ffmpeg."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+class VideoRecorder:
+    """Renders frames from a camera that follows the pelvis and writes them to ``path`` when closed.
+
+    With Mesa's software EGL on two cores a 480 × 360 frame takes ≈ 0.16 s, so a video costs about 4 s of wall time
+    per simulated second at 25 fps; it is excluded from the run's real-time factor.
+    """
+
+    def __init__(self, model: mujoco.MjModel, path: str | Path, fps: int = 25, width: int = 480, height: int = 360,
+                 distance: float = 3.5, azimuth: float = 140.0, elevation: float = -15.0):
+        self.model, self.path, self.fps = model, Path(path), fps
+        self.renderer = mujoco.Renderer(model, height=height, width=width)
+        self.camera = mujoco.MjvCamera()
+        self.camera.type = mujoco.mjtCamera.mjCAMERA_TRACKING
+        self.camera.trackbodyid = model.body("pelvis").id
+        self.camera.distance, self.camera.azimuth, self.camera.elevation = distance, azimuth, elevation
+        self.frames: list[np.ndarray] = []
+        self._next_time = 0.0
+
+    def render(self, data: mujoco.MjData) -> np.ndarray:
+        self.renderer.update_scene(data, self.camera)
+        self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = False  # software GL: shadows cost ~40 % per frame
+        return self.renderer.render()
+
+    def maybe_capture(self, data: mujoco.MjData) -> None:
+        if data.time + 1e-9 >= self._next_time:
+            self.frames.append(self.render(data))
+            self._next_time += 1.0 / self.fps
+
+    def close(self) -> Path | None:
+        self.renderer.close()
+        if not self.frames:
+            return None
+        import imageio.v2 as imageio
+
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        imageio.mimwrite(self.path, self.frames, fps=self.fps, codec="libx264", quality=7, macro_block_size=16)
+        return self.path

@@ -1,0 +1,75 @@
+"""What every task run shares: the output folder, wall-clock timing, fall detection, video and the summary file."""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from aihgm.sim.simulator import Simulator
+
+FALL_PELVIS_HEIGHT = 0.8  # m; below this (or tilted past FALL_TILT) the robot has fallen
+FALL_TILT = np.deg2rad(60.0)
+
+
+class Episode:
+    """Runs the physics loop of a task with a progress bar (stderr) and collects the common summary fields."""
+
+    def __init__(self, task: str, sim: Simulator, seed: int, duration: float, out_dir: str | None, video: str | None):
+        self.task, self.sim, self.seed, self.duration = task, sim, seed, float(duration)
+        if self.duration <= 0 or not np.isfinite(self.duration):
+            raise ValueError(f"duration must be a positive number of seconds, got {duration}")
+        self.out = Path(out_dir) if out_dir else Path("runs") / f"{task}-seed{seed}"
+        self.out.mkdir(parents=True, exist_ok=True)
+        self.recorder = None
+        if video:
+            from aihgm.sim.video import VideoRecorder
+
+            self.recorder = VideoRecorder(sim.model, video)
+        self.fell_at: float | None = None
+        self.min_pelvis_height = np.inf
+        self.pelvis_height_trace: list[tuple[float, float]] = []
+        self._wall_start = self._wall_end = time.perf_counter()
+
+    @property
+    def steps(self) -> int:
+        return int(round(self.duration / self.sim.dt))
+
+    def progress(self):
+        return tqdm(range(self.steps), desc=self.task, unit="step", file=sys.stderr, mininterval=1.0, leave=False,
+                    disable=not sys.stderr.isatty())
+
+    def after_step(self) -> bool:
+        """Book-keeping after each physics step; returns False once the robot has fallen."""
+        self._wall_end = time.perf_counter()
+        height = float(self.sim.pelvis_position()[2])
+        self.min_pelvis_height = min(self.min_pelvis_height, height)
+        if int(round(self.sim.time / self.sim.dt)) % 25 == 0:
+            self.pelvis_height_trace.append((self.sim.time, height))
+        if self.recorder is not None:
+            self.recorder.maybe_capture(self.sim.data)
+        if height < FALL_PELVIS_HEIGHT or self.sim.pelvis_tilt() > FALL_TILT:
+            self.fell_at = self.sim.time
+            return False
+        return True
+
+    def summary(self, success: bool, **task_fields) -> dict:
+        wall = self._wall_end - self._wall_start  # the simulated loop only, not set-up, plots or video encoding
+        video = self.recorder.close() if self.recorder is not None else None
+        summary = {
+            "task": self.task, "seed": self.seed, "success": bool(success and self.fell_at is None),
+            "fell": self.fell_at is not None, "fell_at_s": self.fell_at,
+            "sim_time_s": round(self.sim.time, 4), "wall_time_s": round(wall, 3),
+            "real_time_factor": round(self.sim.time / wall, 2) if wall > 0 else None,
+            "perturbations": [p.as_dict() for p in self.sim.world.perturbations],
+            "world": self.sim.world.name, "joints_actuated": len(self.sim.joints),
+            "min_pelvis_height_m": round(float(self.min_pelvis_height), 4),
+            **task_fields, **self.sim.mechanism_status(),
+            "video": str(video) if video else None, "out_dir": str(self.out),
+        }
+        (self.out / "summary.json").write_text(json.dumps(summary, indent=2))
+        return summary
