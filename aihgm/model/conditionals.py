@@ -51,7 +51,7 @@ def gaussian(mean: jax.Array, precision: Any) -> dist.Distribution:
 
 def check_precision(precision: Any, dim: int, where: str) -> None:
     """Raise unless ``precision`` is a positive scalar, a positive (dim,) vector or an SPD (dim, dim) matrix."""
-    shape = tuple(jnp.shape(precision))
+    shape = tuple(np.shape(precision))
     if shape not in ((), (dim,), (dim, dim)):
         raise ModelSpecificationError(
             f"{where}: precision has shape {shape}; expected (), ({dim},) or ({dim}, {dim})"

@@ -15,6 +15,7 @@ Term names: ``"<level>/initial/<var>"``, ``"<level>/transition/<factor>"``, ``"<
 from __future__ import annotations
 
 from collections.abc import Mapping
+from functools import partial
 
 import jax
 import jax.numpy as jnp
@@ -62,10 +63,22 @@ def contexts(model, traj) -> dict[str, dict[str, jax.Array]]:
 
 
 def log_joint(model, traj: Mapping[str, Mapping[str, jax.Array]]) -> dict[str, jax.Array]:
-    """log p of a trajectory ``{level: {variable: (T_n, *shape)}}`` as named terms plus ``"total"``."""
-    T = len(jnp.asarray(traj[model.levels[0].name][model.levels[0].states[0].name]))
+    """log p of a trajectory ``{level: {variable: (T_n, *shape)}}`` as named terms plus ``"total"``.
+
+    Compiled once per model and trajectory shape (the model is a static argument).
+    """
+    first = model.levels[0]
+    if first.name not in traj or first.states[0].name not in traj[first.name]:
+        raise ModelSpecificationError(f"level '{first.name}', factor '{first.states[0].name}': missing from the trajectory")
+    T = int(jnp.shape(traj[first.name][first.states[0].name])[0])
     T_n = model.ticks(T)
     _check(model, traj, T_n)
+    names = {lv.name: [n for n in model.variables(lv.name) if n not in model.context_specs[lv.name]] for lv in model.levels}
+    return _log_joint(model, {L: {n: traj[L][n] for n in ns} for L, ns in names.items()})
+
+
+@partial(jax.jit, static_argnums=0)
+def _log_joint(model, traj):
     ctx = contexts(model, traj)
     terms: dict[str, jax.Array] = {}
     for lv in model.levels:
