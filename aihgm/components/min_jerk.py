@@ -148,7 +148,7 @@ def interior_precision(h, banded=False):
     return ab
 
 
-def box_qp(columns, lo, hi, scale, active=None, max_iter=50, tol=1e-12):
+def box_qp(columns, lo, hi, scale, active=None, max_iter=12, tol=1e-12):
     r"""Solve :math:`\min_\delta \tfrac12 \delta^\top \Lambda \delta` s.t. :math:`lo \le \delta \le hi` (``Λ`` SPD).
 
     Primal-dual active set (Hintermüller, Ito & Kunisch 2002, SIAM J. Optim. 13(3)) on the inverse
@@ -160,9 +160,55 @@ def box_qp(columns, lo, hi, scale, active=None, max_iter=50, tol=1e-12):
     :math:`c_i\lambda_i + (hi_i - \delta_i) < 0` (upper), ``c = scale`` (``1/diag(Λ)`` suits); when it no longer
     changes, the KKT conditions hold (multiplier signs and feasibility), so the result is the unique optimum.
 
+    PDAS can cycle when :math:`\Lambda` is not an M-matrix (it is not here); after ``max_iter`` iterations the
+    last iterate, clipped to the box, starts a primal active-set method (Nocedal & Wright 2006, Alg. 16.3), which
+    decreases the cost monotonically and terminates finitely.
+
     ``active``: initial guess (int8, +1 lower, -1 upper, 0 free), e.g. a warm start; default the bounds that
     :math:`\delta = 0` violates. Returns ``(delta, active, iterations, converged)``.
     """
+    delta, active, it, ok = _pdas(columns, lo, hi, scale, active, max_iter, tol)
+    if ok:
+        return delta, active, it, ok
+    delta, active, it2, ok = _primal_active_set(columns, lo, hi, np.clip(delta, lo, hi), 20 * lo.size, tol)
+    return delta, active, it + it2, ok
+
+
+def _eqp(columns, active, lo, hi, n):
+    """Minimiser of the cost with the bounds in ``active`` held: ``(delta, lambda on active indices, idx)``."""
+    idx = np.flatnonzero(active)
+    if not idx.size:
+        return np.zeros(n), np.zeros(0), idx
+    b = np.where(active[idx] > 0, lo[idx], hi[idx])
+    cols = columns(idx)
+    lam = np.linalg.solve(cols[idx], b)
+    return cols @ lam, lam, idx
+
+
+def _primal_active_set(columns, lo, hi, delta, max_iter, tol):
+    active = np.where(delta <= lo + tol, 1, np.where(delta >= hi - tol, -1, 0)).astype(np.int8)
+    for it in range(1, max_iter + 1):
+        target, lam, idx = _eqp(columns, active, lo, hi, lo.size)
+        step = target - delta
+        free = active == 0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.where(step > 0, (hi - delta) / step, np.where(step < 0, (lo - delta) / step, np.inf))
+        ratio[~free] = np.inf
+        blocking = int(np.argmin(ratio))
+        alpha = min(1.0, max(float(ratio[blocking]), 0.0))
+        delta = delta + alpha * step
+        if alpha < 1.0:
+            active[blocking] = 1 if step[blocking] < 0 else -1
+            delta[blocking] = lo[blocking] if step[blocking] < 0 else hi[blocking]
+            continue
+        wrong = lam * active[idx]  # must be >= 0: lower bounds push up (lam > 0), upper down (lam < 0)
+        if not wrong.size or wrong.min() >= -tol * max(1.0, np.abs(lam).max()):
+            return target, active, it, True
+        active[idx[int(np.argmin(wrong))]] = 0
+    return delta, active, max_iter, False
+
+
+def _pdas(columns, lo, hi, scale, active, max_iter, tol):
     if active is None:
         active = np.where(lo > tol, 1, np.where(hi < -tol, -1, 0)).astype(np.int8)
     active = active.copy()

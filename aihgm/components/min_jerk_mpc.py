@@ -18,8 +18,10 @@ as simple bounds. Consequences, each tested:
   horizon), vectorised over axes: the fast path, no QP;
 * with a bound active, the axes whose unconstrained plan violates a bound are re-solved by a primal-dual
   active-set method on the cached inverse precision (:func:`~aihgm.components.min_jerk.box_qp`), warm started
-  from the previous tick's active set, or, with ``qp_solver="daqp"`` (any CasADi ``conic`` plugin), by CasADi
-  with a cached solver per horizon; CasADi is also the fallback if the active set fails to converge;
+  from the previous tick's active set, or, with ``qp_solver="qpoases"`` (any CasADi ``conic`` plugin), by CasADi
+  with a cached solver per horizon; CasADi qpOASES is also the fallback should the active set not converge
+  (measured here: qpOASES agrees with the active set to 1e-10; daqp and osqp to only 1e-4 and 2e-5 on the
+  ill-conditioned knot precision, cond ~ 1e9 at 50 knots; qrqp and proxqp failed);
 * bounds hold at the knots (every 40 ms, the points sent down as set points), not in between.
 
 **Knots.** The first knot is always at ``dt`` (the applied step); the remaining time to go ``T - dt`` is split
@@ -156,8 +158,7 @@ class MinimumJerkMPC:
     """Minimum-jerk MPC for ``n_axes`` decoupled Cartesian axes with knot bounds on p, v, a.
 
     ``p_bounds``, ``v_bounds``, ``a_bounds``: ``(lo, hi)`` for all axes or ``(n_axes, 2)``; ``None`` = unbounded.
-    ``qp_solver``: ``"active_set"`` (default) or a CasADi ``conic`` plugin (``"daqp"``, ``"qrqp"``, ``"osqp"``,
-    ...). The object holds only caches (gains per horizon, CasADi solvers, the last active sets as warm starts);
+    ``qp_solver``: ``"active_set"`` (default) or a CasADi ``conic`` plugin (``"qpoases"``, ``"osqp"``, ...). The object holds only caches (gains per horizon, CasADi solvers, the last active sets as warm starts);
     a plan is a function of its arguments.
     """
 
@@ -266,7 +267,7 @@ class MinimumJerkMPC:
                     else:
                         delta = None
                 if delta is None:
-                    plugin = "daqp" if self.qp_solver == "active_set" else self.qp_solver
+                    plugin = "qpoases" if self.qp_solver == "active_set" else self.qp_solver
                     delta, solver = self._casadi_solve(grid, lo_s, hi_s, plugin), plugin
                     self._warm.pop(a, None)
                 iterations += it
