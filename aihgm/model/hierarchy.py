@@ -143,7 +143,7 @@ class HierarchicalModel:
             if s != want:
                 kind = "descending" if isinstance(link, Descending) else "ascending"
                 raise ModelSpecificationError(
-                    f"link '{link.name}': a {kind} link must join adjacent levels "
+                    f"link '{link.name}': {'a' if kind == 'descending' else 'an'} {kind} link must join adjacent levels "
                     f"({'the level above' if kind == 'descending' else 'the level below'} of '{link.target}'), "
                     f"but '{link.source}' is level {s} and '{link.target}' is level {t}"
                 )

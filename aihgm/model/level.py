@@ -87,7 +87,7 @@ class Level:
             for key in given:
                 if key not in names:
                     raise ModelSpecificationError(
-                        f"level '{name}', {kind} '{key}': {field} names a {kind} the level does not declare "
+                        f"level '{name}', {kind} '{key}': {field} names {'an' if kind[0] == 'a' else 'a'} {kind} the level does not declare "
                         f"(declared: {sorted(names)})"
                     )
             if required:
