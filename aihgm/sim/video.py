@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import time
 from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")
@@ -14,11 +15,11 @@ import numpy as np  # noqa: E402
 class VideoRecorder:
     """Renders frames from a camera that follows the pelvis and writes them to ``path`` when closed.
 
-    With Mesa's software EGL on two cores a 480 × 360 frame takes ≈ 0.16 s, so a video costs about 4 s of wall time
-    per simulated second at 25 fps; it is excluded from the run's real-time factor.
+    With Mesa's software EGL on two cores a 512 × 384 frame takes ≈ 0.2 s, so a video costs about 4 s of wall time
+    per simulated second at 25 fps; the run's real-time factor leaves it out.
     """
 
-    def __init__(self, model: mujoco.MjModel, path: str | Path, fps: int = 25, width: int = 480, height: int = 360,
+    def __init__(self, model: mujoco.MjModel, path: str | Path, fps: int = 25, width: int = 512, height: int = 384,
                  distance: float = 3.5, azimuth: float = 140.0, elevation: float = -15.0):
         self.model, self.path, self.fps = model, Path(path), fps
         self.renderer = mujoco.Renderer(model, height=height, width=width)
@@ -28,6 +29,7 @@ class VideoRecorder:
         self.camera.distance, self.camera.azimuth, self.camera.elevation = distance, azimuth, elevation
         self.frames: list[np.ndarray] = []
         self._next_time = 0.0
+        self.render_seconds = 0.0
 
     def render(self, data: mujoco.MjData) -> np.ndarray:
         self.renderer.update_scene(data, self.camera)
@@ -36,7 +38,9 @@ class VideoRecorder:
 
     def maybe_capture(self, data: mujoco.MjData) -> None:
         if data.time + 1e-9 >= self._next_time:
+            start = time.perf_counter()
             self.frames.append(self.render(data))
+            self.render_seconds += time.perf_counter() - start
             self._next_time += 1.0 / self.fps
 
     def close(self) -> Path | None:

@@ -34,6 +34,7 @@ class Episode:
         self.min_pelvis_height = np.inf
         self.pelvis_height_trace: list[tuple[float, float]] = []
         self._wall_start = self._wall_end = time.perf_counter()
+        self._render_time = 0.0
 
     @property
     def steps(self) -> int:
@@ -45,20 +46,22 @@ class Episode:
 
     def after_step(self) -> bool:
         """Book-keeping after each physics step; returns False once the robot has fallen."""
-        self._wall_end = time.perf_counter()
         height = float(self.sim.pelvis_position()[2])
         self.min_pelvis_height = min(self.min_pelvis_height, height)
         if int(round(self.sim.time / self.sim.dt)) % 25 == 0:
             self.pelvis_height_trace.append((self.sim.time, height))
         if self.recorder is not None:
             self.recorder.maybe_capture(self.sim.data)
+            self._render_time = self.recorder.render_seconds
+        self._wall_end = time.perf_counter()
         if height < FALL_PELVIS_HEIGHT or self.sim.pelvis_tilt() > FALL_TILT:
             self.fell_at = self.sim.time
             return False
         return True
 
     def summary(self, success: bool, **task_fields) -> dict:
-        wall = self._wall_end - self._wall_start  # the simulated loop only, not set-up, plots or video encoding
+        # The simulated loop only: not set-up, offscreen rendering, plots or video encoding.
+        wall = self._wall_end - self._wall_start - self._render_time
         video = self.recorder.close() if self.recorder is not None else None
         summary = {
             "task": self.task, "seed": self.seed, "success": bool(success and self.fell_at is None),

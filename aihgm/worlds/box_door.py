@@ -37,7 +37,7 @@ def _add_wall_and_door(spec: mujoco.MjSpec) -> None:
         add_static_box(wall, name, (thick, y1 - y0, height), (0, (y0 + y1) / 2, height / 2), rgba=(0.75, 0.72, 0.68, 1))
     add_static_box(wall, "door_lintel", (thick, left_start - right_end, height - DOOR_HEIGHT - 0.02),
                    (0, (right_end + left_start) / 2, (height + DOOR_HEIGHT + 0.02) / 2), rgba=(0.75, 0.72, 0.68, 1))
-    door = spec.worldbody.add_body(name="door", pos=[WALL_X, HINGE_Y, 0.01])
+    door = spec.worldbody.add_body(name="door", pos=[WALL_X + 0.075, HINGE_Y, 0.01])  # hinge behind the wall plane
     hinge = door.add_joint(name="door_hinge", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1], range=[-np.deg2rad(125), 0.0])
     hinge.limited = mujoco.mjtLimited.mjLIMITED_TRUE
     hinge.damping = np.array([20.0, 0.0, 0.0])
@@ -46,7 +46,7 @@ def _add_wall_and_door(spec: mujoco.MjSpec) -> None:
     leaf.contype, leaf.conaffinity = 1, 3
     spec.add_actuator(name="door_motor", target="door_hinge", trntype=mujoco.mjtTrn.mjTRN_JOINT,
                       gaintype=mujoco.mjtGain.mjGAIN_FIXED, biastype=mujoco.mjtBias.mjBIAS_AFFINE,
-                      gainprm=[800.0] + [0] * 9, biasprm=[0, -800.0, -150.0] + [0] * 7)
+                      gainprm=[2000.0] + [0] * 9, biasprm=[0, -2000.0, -300.0] + [0] * 7)
     add_button(spec.worldbody, "door_button", (WALL_X - 0.07, -2.95, 1.1), normal_axis="x", direction=-1.0)
 
 

@@ -18,6 +18,8 @@ BUTTON_PRESSED_M = 0.005  # a button counts as pressed when pushed in by 5 mm
 
 
 class Mechanism:
+    """Binding to a freshly compiled model also resets the mechanism's state."""
+
     def bind(self, model: mujoco.MjModel) -> None: ...
 
     def update(self, model: mujoco.MjModel, data: mujoco.MjData) -> None: ...
@@ -39,6 +41,9 @@ class ButtonDoor(Mechanism):
     opened_at: float | None = None
     angle: float = 0.0
 
+    def bind(self, model):
+        self.opened_at, self.angle = None, 0.0
+
     def update(self, model, data):
         if self.opened_at is None and _button_pressed(data, self.button_joint):
             self.opened_at = float(data.time)
@@ -55,7 +60,8 @@ class ButtonDoor(Mechanism):
 class RollerBelt(Mechanism):
     """A conveyor: rollers whose velocity motors turn at ``speed / radius``; the box rides on them by friction.
 
-    ``start_button`` (a slide-joint name) starts a belt that is initially stopped.
+    ``start_button`` (a slide-joint name) starts a belt that is initially stopped. Belts start smoothly, with
+    surface acceleration ``acceleration`` (m/s²), as real drives do.
     """
 
     name: str
@@ -64,14 +70,21 @@ class RollerBelt(Mechanism):
     speed: float
     running: bool = True
     start_button: str | None = None
+    acceleration: float = 0.5
     started_at: float | None = None
 
+    def __post_init__(self):
+        self._initially_running = self.running
+
+    def bind(self, model):
+        self.running, self.started_at = self._initially_running, None if self.start_button else 0.0
+        self._ids = [model.actuator(a).id for a in self.roller_actuators]
+
     def update(self, model, data):
-        if not self.running and self.start_button is not None and _button_pressed(data, self.start_button):
+        if not self.running and _button_pressed(data, self.start_button):
             self.running, self.started_at = True, float(data.time)
-        omega = self.speed / self.radius if self.running else 0.0
-        for actuator in self.roller_actuators:
-            data.actuator(actuator).ctrl[0] = omega
+        surface = min(self.speed, self.acceleration * (data.time - self.started_at)) if self.running else 0.0
+        data.ctrl[self._ids] = surface / self.radius
 
     def status(self):
         return {f"{self.name}_running": self.running, f"{self.name}_started_at_s": self.started_at}
@@ -103,6 +116,7 @@ class PelvisPush(Mechanism):
     DIRECTIONS = {"front": -1.0, "back": 1.0, "left": -1.0, "right": 1.0}
 
     def bind(self, model):
+        self.log = []
         self._body_id = model.body(self.body).id
         self._dt = float(model.opt.timestep)
 

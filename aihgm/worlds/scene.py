@@ -9,7 +9,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from aihgm.body.valkyrie_mjcf import WORLD_CONAFFINITY, WORLD_CONTYPE
+from aihgm.body.valkyrie_mjcf import ROBOT_CONTYPE, WORLD_CONAFFINITY, WORLD_CONTYPE
 
 FLOOR_FRICTION = 1.5  # the paper's foot/ground friction
 
@@ -80,5 +80,5 @@ def add_button(parent, name: str, pos, normal_axis: str = "x", direction: float 
     joint.damping = np.array([5.0, 0.0, 0.0])
     size = [0.02 if a else 0.05 for a in axis]
     geom = body.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_BOX, size=size, mass=0.1, rgba=[0.85, 0.1, 0.1, 1])
-    _world_contact(geom)
+    geom.contype, geom.conaffinity = 0, ROBOT_CONTYPE  # touched by the robot only, slides freely in its mount
     return body

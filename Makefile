@@ -1,0 +1,18 @@
+# The two quick-start commands: `make demo` runs the main job, `make test` runs the test suite.
+# Both create the virtual environment on first use (Python 3.11) and install the pinned dependencies.
+PYTHON ?= python3.11
+VENV := .venv
+export MUJOCO_GL ?= egl
+
+$(VENV)/.installed: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(VENV)/bin/pip install --quiet --upgrade pip
+	$(VENV)/bin/pip install --quiet -e '.[test]'
+	touch $@
+
+.PHONY: demo test
+demo: $(VENV)/.installed
+	$(VENV)/bin/aihgm run stand --duration 10 --out runs/demo --video runs/demo/stand.mp4
+
+test: $(VENV)/.installed
+	$(VENV)/bin/python -m pytest -q -n 2

@@ -1,0 +1,94 @@
+"""The generated Valkyrie model: numbers from the table, no drift from the committed XML, Pinocchio agreement."""
+
+import json
+import subprocess
+import sys
+
+import mujoco
+import numpy as np
+import pytest
+
+from aihgm.body import JOINT_NAMES, describe, valkyrie_table as table
+from aihgm.body.pinocchio_model import frame_positions, load_pinocchio, pinocchio_configuration
+from aihgm.body.valkyrie_mjcf import MODEL_PATH, valkyrie_xml
+
+
+@pytest.fixture(scope="module")
+def model():
+    return mujoco.MjModel.from_xml_path(str(MODEL_PATH))
+
+
+def test_committed_xml_matches_the_generator():
+    assert MODEL_PATH.read_text() == valkyrie_xml(), "models/valkyrie/valkyrie.xml drifted: run python -m aihgm.body.valkyrie_mjcf"
+
+
+def test_mass_height_and_timestep(model):
+    info = describe("valkyrie")
+    assert 125.0 <= info["total_mass_kg"] <= 140.0
+    assert info["total_mass_kg"] == pytest.approx(sum(link.mass for link in table.LINKS.values()), abs=1e-6)
+    assert 1.80 <= info["height_m"] <= 1.92  # the paper: 1.87 m
+    assert model.opt.timestep == pytest.approx(0.002)
+
+
+def test_free_base_and_23_hinges_with_table_limits(model):
+    assert model.jnt_type[0] == mujoco.mjtJoint.mjJNT_FREE and model.body_parentid[model.jnt_bodyid[0]] == 0
+    hinges = [model.joint(i) for i in range(model.njnt) if model.jnt_type[i] == mujoco.mjtJoint.mjJNT_HINGE]
+    assert [j.name for j in hinges] == list(JOINT_NAMES) and len(hinges) == 23
+    for spec in table.JOINTS:
+        joint, actuator = model.joint(spec.name), model.actuator(spec.name)
+        np.testing.assert_allclose(joint.range, [spec.lower, spec.upper])
+        np.testing.assert_allclose(model.jnt_axis[joint.id], spec.axis)
+        assert model.jnt_limited[joint.id]
+        np.testing.assert_allclose(actuator.ctrlrange, [-spec.effort, spec.effort])
+        assert model.actuator_ctrllimited[actuator.id] and model.actuator_trnid[actuator.id, 0] == joint.id
+        assert model.dof_damping[joint.dofadr[0]] == pytest.approx(table.JOINT_DAMPING)
+
+
+def test_velocity_limits_and_efforts_reported(model):
+    info = describe("valkyrie")
+    by_name = {j["name"]: j for j in info["joints"]}
+    assert by_name["rightKneePitch"] == {"name": "rightKneePitch", "lower": -0.083, "upper": 2.057, "effort": 350.0, "velocity": 6.11}
+    assert by_name["leftElbowPitch"]["effort"] == 65.0 and by_name["torsoYaw"]["velocity"] == 5.89
+
+
+def test_sensors_and_friction(model):
+    names = {model.sensor(i).name for i in range(model.nsensor)}
+    for side in ("left", "right"):
+        assert {f"{side}_foot_ft:force", f"{side}_foot_ft:torque", f"{side}_hand:position"} <= names
+    for imu in ("pelvis_imu", "torso_imu"):
+        assert {f"{imu}:orientation", f"{imu}:gyro", f"{imu}:accelerometer"} <= names
+    assert {f"q:{j}" for j in JOINT_NAMES} | {f"dq:{j}" for j in JOINT_NAMES} <= names
+    assert model.geom("right_sole").friction[0] == pytest.approx(table.FOOT_FRICTION)
+    assert model.geom("left_forearm").friction[0] == pytest.approx(table.HAND_FRICTION)
+
+
+def test_pinocchio_and_mujoco_agree_on_hands_and_feet(model):
+    pin_model, pin_data = load_pinocchio()
+    assert pin_model.nq == model.nq and pin_model.nv == model.nv
+    data = mujoco.MjData(model)
+    rng = np.random.default_rng(0)
+    frames = ["right_hand", "left_hand", "right_sole_centre", "left_sole_centre"]
+    worst = 0.0
+    for _ in range(100):
+        quat = rng.normal(size=4)
+        data.qpos[:3] = rng.uniform(-2, 2, 3)
+        data.qpos[3:7] = quat / np.linalg.norm(quat)
+        data.qpos[7:] = rng.uniform(model.jnt_range[1:, 0], model.jnt_range[1:, 1])
+        mujoco.mj_kinematics(model, data)
+        positions = frame_positions(pin_model, pin_data, pinocchio_configuration(data.qpos), frames)
+        for name in frames:
+            worst = max(worst, np.abs(positions[name] - data.site(name).xpos).max())
+    assert worst < 1e-6
+
+
+def test_model_show_json_is_one_object():
+    out = subprocess.run([sys.executable, "-m", "aihgm.cli", "model", "show", "valkyrie", "--json"], capture_output=True,
+                         text=True, check=True)
+    info = json.loads(out.stdout)
+    assert {"name", "total_mass_kg", "height_m", "joints", "sensors"} <= set(info)
+    assert {"name", "lower", "upper", "effort", "velocity"} == set(info["joints"][0])
+
+
+def test_unknown_robot_is_a_clear_error():
+    with pytest.raises(ValueError, match="unknown robot 'atlas'"):
+        describe("atlas")
