@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import importlib
 
-TASKS = {"stand": "aihgm.tasks.stand"}
+TASKS = {"stand": "aihgm.tasks.stand", "reach": "aihgm.tasks.reach", "walk": "aihgm.tasks.walk"}
 
 
 def run_task(name: str, **kwargs) -> dict:
