@@ -43,20 +43,44 @@ def entropy(p: jax.Array) -> jax.Array:
     return -xlogx(p).sum()
 
 
+import os
+_CONTRACT_EINSUM = os.environ.get('AIHGM_EINSUM', '1') == '1'
+
+
 def contract(tensor: jax.Array, vectors: Sequence[jax.Array], keep: Sequence[int] = ()) -> jax.Array:
     """Contract every axis of ``tensor`` not in ``keep`` with the matching vector.
 
     ``vectors`` has one entry per contracted axis, in axis order. The result keeps the axes ``keep`` in order.
-    This is ``spm_dot`` / pymdp's ``factor_dot``.
+    This is ``spm_dot`` / pymdp's ``factor_dot``. Written as broadcast-multiply-and-sum, which XLA fuses into one
+    loop: for the small tensors of discrete models that is faster than a chain of ``dot_general`` calls.
     """
     keep = tuple(keep)
     axes = [i for i in range(tensor.ndim) if i not in keep]
     if len(axes) != len(vectors):
         raise ValueError(f"contract: {len(vectors)} vectors for {len(axes)} contracted axes of a {tensor.ndim}-d tensor")
-    sub = "".join(letter(i) for i in range(tensor.ndim))
-    ins = [sub] + [letter(i) for i in axes]
-    out = "".join(letter(i) for i in keep)
-    return jnp.einsum(",".join(ins) + "->" + out, tensor, *vectors)
+    if _CONTRACT_EINSUM:
+        sub = "".join(letter(i) for i in range(tensor.ndim))
+        ins = [sub] + [letter(i) for i in axes]
+        out = "".join(letter(i) for i in keep)
+        return jnp.einsum(",".join(ins) + "->" + out, tensor, *vectors)
+    return expect(tensor, dict(zip(axes, vectors)), lead=0)
+
+
+def expect(tensor: jax.Array, vectors: dict, lead: int = 0) -> jax.Array:
+    """Sum ``tensor * v_0 * v_1 ...`` over the axes ``lead + k`` for each ``k -> v_k`` in ``vectors``.
+
+    ``tensor`` has ``lead`` leading axes (time, ...) shared by every vector (each ``v_k`` has shape
+    ``tensor.shape[:lead] + (tensor.shape[lead + k],)``). The other axes are kept in order.
+    """
+    x = tensor
+    nd = tensor.ndim
+    for k, v in vectors.items():
+        shape = list(tensor.shape[:lead]) + [1] * (nd - lead)
+        shape[lead + k] = tensor.shape[lead + k]
+        x = x * v.reshape(shape)
+    if not vectors:
+        return x
+    return x.sum(axis=tuple(lead + k for k in vectors))
 
 
 def is_concrete(x) -> bool:

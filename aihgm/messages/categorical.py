@@ -28,7 +28,7 @@ import jax
 import jax.numpy as jnp
 from jax import lax, nn
 
-from aihgm.messages._tensor import contract, letter, log_stable
+from aihgm.messages._tensor import contract, expect, letter, log_stable
 
 __all__ = [
     "log_likelihoods",
@@ -90,6 +90,7 @@ def fpi(
     prior: Sequence[jax.Array],
     A_dependencies: Sequence[Sequence[int]],
     num_iter: int = 16,
+    unroll: int | bool = 1,
 ) -> list[jax.Array]:
     r"""Fixed-point iteration for the mean-field posterior :math:`q(s) = \prod_f q(s^f)` at one time step.
 
@@ -110,6 +111,7 @@ def fpi(
         prior: empirical prior ``p(s^f)`` per factor.
         A_dependencies: factors read by each modality.
         num_iter: number of sweeps.
+        unroll: ``lax.scan`` unrolling of the sweeps (1: a loop; unrolling only pays off for large batches).
 
     Returns:
         posterior marginals ``q(s^f)``, one vector per factor.
@@ -119,13 +121,23 @@ def fpi(
     if len(prior) == 1:
         return [nn.softmax(sum(lls) + log_prior[0])]
 
+    # Modalities that read a single factor send a constant message: fold it into the prior once.
+    fixed = list(log_prior)
+    loopy_lls, loopy_deps = [], []
+    for ll_m, deps in zip(lls, A_dependencies):
+        if len(deps) == 1:
+            fixed[deps[0]] = fixed[deps[0]] + ll_m
+        else:
+            loopy_lls.append(ll_m)
+            loopy_deps.append(deps)
+
     def sweep(log_q, _):
         q = [nn.softmax(x) for x in log_q]
-        msgs = _factor_messages(q, lls, A_dependencies, time_axis=False)
-        return [lp + m for lp, m in zip(log_prior, msgs)], None
+        msgs = _factor_messages(q, loopy_lls, loopy_deps, time_axis=False)
+        return [lp + m for lp, m in zip(fixed, msgs)], None
 
     log_q0 = [jnp.zeros_like(lp) for lp in log_prior]
-    log_q, _ = lax.scan(sweep, log_q0, None, length=num_iter)
+    log_q, _ = lax.scan(sweep, log_q0, None, length=num_iter, unroll=unroll)
     return [nn.softmax(x) for x in log_q]
 
 

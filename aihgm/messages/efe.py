@@ -39,6 +39,7 @@ __all__ = [
     "expected_observations",
     "EFETerms",
     "efe_terms",
+    "first_step_predictions",
     "neg_efe_policy",
     "neg_efe_policies",
     "policy_posterior",
@@ -105,14 +106,22 @@ def efe_terms(
     B_dependencies: Sequence[Sequence[int]],
     pA: Sequence[jax.Array] | None = None,
     pB: Sequence[jax.Array] | None = None,
+    first_step: Sequence[jax.Array] | None = None,
 ) -> EFETerms:
-    """Risk, ambiguity, utility, information gain and novelty of one ``policy`` (``(policy_len, num_factors)``)."""
+    """Risk, ambiguity, utility, information gain and novelty of one ``policy`` (``(policy_len, num_factors)``).
+
+    ``first_step`` (optional) holds :func:`first_step_predictions` of ``qs``: the predicted state of every factor
+    under every one of its actions, shared by all policies (this saves work when scoring many policies).
+    """
     risk = amb = util = ig = nov = 0.0
     H_A = [-xlogx(A_m).sum(axis=0) for A_m in A]
     W_A = None if pA is None else [dirichlet_info_weights(p) for p in pA]
     q = list(qs)
     for t in range(policy.shape[0]):
-        q_next = predict_states(q, B, policy[t], B_dependencies)
+        if t == 0 and first_step is not None:
+            q_next = [jnp.take(p, policy[0, f], axis=-1) for f, p in enumerate(first_step)]
+        else:
+            q_next = predict_states(q, B, policy[t], B_dependencies)
         qo = expected_observations(q_next, A, A_dependencies)
         for m, deps in enumerate(A_dependencies):
             C_m = C[m][t] if C[m].ndim > 1 else C[m]
@@ -134,6 +143,16 @@ def efe_terms(
     return EFETerms(z + risk, z + amb, z + util, z + ig, z + nov)
 
 
+def first_step_predictions(
+    qs: Sequence[jax.Array], B: Sequence[jax.Array], B_dependencies: Sequence[Sequence[int]]
+) -> list[jax.Array]:
+    r"""For every factor and each of its actions, :math:`q(s'^f \mid u^f)`: ``(num_states[f], num_controls[f])``."""
+    out = []
+    for B_f, deps in zip(B, B_dependencies):
+        out.append(contract(B_f, [qs[d] for d in deps], keep=(0, B_f.ndim - 1)))
+    return out
+
+
 def neg_efe_policy(
     qs: Sequence[jax.Array],
     A: Sequence[jax.Array],
@@ -147,11 +166,12 @@ def neg_efe_policy(
     use_utility: bool = True,
     use_states_info_gain: bool = True,
     use_param_info_gain: bool = False,
+    first_step: Sequence[jax.Array] | None = None,
 ) -> jax.Array:
     r""":math:`-G(\pi)` for one policy: utility + state information gain (+ novelty), each term switchable."""
     terms = efe_terms(
         qs, A, B, C, policy, A_dependencies, B_dependencies,
-        pA if use_param_info_gain else None, pB if use_param_info_gain else None,
+        pA if use_param_info_gain else None, pB if use_param_info_gain else None, first_step,
     )
     out = jnp.zeros(())
     if use_utility:
@@ -165,7 +185,8 @@ def neg_efe_policy(
 
 def neg_efe_policies(qs, A, B, C, policies, A_dependencies, B_dependencies, pA=None, pB=None, **flags) -> jax.Array:
     """:func:`neg_efe_policy` for every row of ``policies`` (``(num_policies, policy_len, num_factors)``)."""
-    fn = lambda pol: neg_efe_policy(qs, A, B, C, pol, A_dependencies, B_dependencies, pA, pB, **flags)  # noqa: E731
+    first = first_step_predictions(qs, B, B_dependencies)
+    fn = lambda pol: neg_efe_policy(qs, A, B, C, pol, A_dependencies, B_dependencies, pA, pB, first_step=first, **flags)  # noqa: E731
     return jax.vmap(fn)(jnp.asarray(policies))
 
 
