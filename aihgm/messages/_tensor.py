@@ -43,27 +43,21 @@ def entropy(p: jax.Array) -> jax.Array:
     return -xlogx(p).sum()
 
 
-import os
-_CONTRACT_EINSUM = os.environ.get('AIHGM_EINSUM', '1') == '1'
-
-
 def contract(tensor: jax.Array, vectors: Sequence[jax.Array], keep: Sequence[int] = ()) -> jax.Array:
     """Contract every axis of ``tensor`` not in ``keep`` with the matching vector.
 
     ``vectors`` has one entry per contracted axis, in axis order. The result keeps the axes ``keep`` in order.
-    This is ``spm_dot`` / pymdp's ``factor_dot``. Written as broadcast-multiply-and-sum, which XLA fuses into one
-    loop: for the small tensors of discrete models that is faster than a chain of ``dot_general`` calls.
+    This is ``spm_dot`` / pymdp's ``factor_dot``. (One einsum: measured faster under ``vmap`` on CPU than
+    broadcast-multiply-and-sum, see :func:`expect`.)
     """
     keep = tuple(keep)
     axes = [i for i in range(tensor.ndim) if i not in keep]
     if len(axes) != len(vectors):
         raise ValueError(f"contract: {len(vectors)} vectors for {len(axes)} contracted axes of a {tensor.ndim}-d tensor")
-    if _CONTRACT_EINSUM:
-        sub = "".join(letter(i) for i in range(tensor.ndim))
-        ins = [sub] + [letter(i) for i in axes]
-        out = "".join(letter(i) for i in keep)
-        return jnp.einsum(",".join(ins) + "->" + out, tensor, *vectors)
-    return expect(tensor, dict(zip(axes, vectors)), lead=0)
+    sub = "".join(letter(i) for i in range(tensor.ndim))
+    ins = [sub] + [letter(i) for i in axes]
+    out = "".join(letter(i) for i in keep)
+    return jnp.einsum(",".join(ins) + "->" + out, tensor, *vectors)
 
 
 def expect(tensor: jax.Array, vectors: dict, lead: int = 0) -> jax.Array:

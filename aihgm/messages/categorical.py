@@ -28,7 +28,7 @@ import jax
 import jax.numpy as jnp
 from jax import lax, nn
 
-from aihgm.messages._tensor import contract, expect, letter, log_stable
+from aihgm.messages._tensor import contract, letter, log_stable
 
 __all__ = [
     "log_likelihoods",
