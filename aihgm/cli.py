@@ -86,6 +86,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--right", default=None, help="reach: right-hand target X,Y,Z")
     run.add_argument("--left", default=None, help="reach: left-hand target X,Y,Z")
     run.add_argument("--frame", default="pelvis", choices=["pelvis", "world"], help="reach: frame of the targets")
+    run.add_argument("--planner", default="mpc", choices=["mpc", "direct"],
+                     help="reach: minimum-jerk MPC (default) or the target sent straight to IK (baseline)")
     run.add_argument("--target", default=None, help="walk: pelvis target X,Y")
     run.add_argument("--heading", type=float, default=None, help="walk: final heading in radians")
     run.set_defaults(func=_run)

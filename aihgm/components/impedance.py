@@ -6,8 +6,11 @@ the seed paper's low-level controller (Methods, "Low-level Joint Control"). Read
 gradient of the precision-weighted proprioceptive prediction error ½ K_p (q_d − q̂)² with respect to torque, so
 the stiffness K_p plays the role of a precision.
 
-Gains per joint group. Arms: the paper's released code (shoulder pitch/roll 1089/10.9, shoulder yaw 372/1, elbow
-1000/2), with K_d raised to ``DAMPING_FLOOR`` where it is lower. Legs and torso: K_p = 10·effort, K_d = 0.1·effort
+Gains per joint group. Arms: the stiffness of the paper's released code (shoulder pitch/roll 1089, shoulder yaw 372,
+elbow 1000 N·m/rad) with damping re-tuned to a damping ratio ζ ≈ 0.8, K_d = 2ζ√(K_p M_ii), from the joint-space
+inertia M_ii of our model at the nominal pose (Pinocchio CRBA: 1.30, 1.36, 0.14, 0.16 kg·m²), shoulder pitch raised
+further to 80 after measuring its step response on the standing robot (the body's sway adds to its inertia) —
+the paper's K_d (10.9, 10.9, 1, 2) leaves the arms ringing (ζ ≈ 0.15). Legs and torso: K_p = 10·effort, K_d = 0.1·effort
 (the paper's learning rule for K_p; its hand-tuned leg gains — hip pitch 1000/5, knee 1000/10 — let the knees of
 our model give way under the 137 kg body: measured, the robot sits down and falls after 3.3 s). K_d is half the
 paper's learning rule (0.2·effort) to keep the explicit 2 ms loop well damped on a swinging foot (≈ 0.07 kg·m²).
@@ -21,9 +24,8 @@ import numpy as np
 
 from aihgm.body.valkyrie_table import JOINTS
 
-# Arm gains (K_p N·m/rad, K_d N·m·s/rad) by joint-name suffix, from the paper's released code.
-ARM_GAINS = {"ShoulderPitch": (1089.0, 10.9), "ShoulderRoll": (1089.0, 10.9), "ShoulderYaw": (372.0, 1.0), "ElbowPitch": (1000.0, 2.0)}
-DAMPING_FLOOR = 10.0  # N·m·s/rad
+# Arm gains (K_p N·m/rad, K_d N·m·s/rad) by joint-name suffix: the paper's K_p, K_d for ζ ≈ 0.8.
+ARM_GAINS = {"ShoulderPitch": (1089.0, 80.0), "ShoulderRoll": (1089.0, 62.0), "ShoulderYaw": (372.0, 11.5), "ElbowPitch": (1000.0, 20.5)}
 STIFFNESS_PER_EFFORT, DAMPING_PER_EFFORT = 10.0, 0.1  # legs and torso, per N·m of effort limit
 
 
@@ -46,7 +48,7 @@ def default_gains(joints: tuple[str, ...]) -> ImpedanceGains:
             raise KeyError(f"unknown joint {name!r}")
         suffix = name.removeprefix("left").removeprefix("right")
         p, d = ARM_GAINS.get(suffix, (STIFFNESS_PER_EFFORT * effort[name], DAMPING_PER_EFFORT * effort[name]))
-        kp.append(p), kd.append(max(d, DAMPING_FLOOR))
+        kp.append(p), kd.append(d)
     return ImpedanceGains(tuple(joints), np.array(kp), np.array(kd))
 
 

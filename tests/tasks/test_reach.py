@@ -1,0 +1,39 @@
+"""Reaching on the standing robot: MPC + IK + impedance; smoother than sending the target straight to IK."""
+
+import numpy as np
+import pytest
+
+from aihgm.tasks import run_task
+
+
+@pytest.fixture(scope="module")
+def mpc_and_direct(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reach")
+    targets = {"right": "0.45,-0.25,0.05", "left": "0.4,0.3,-0.05"}
+    mpc = run_task("reach", out_dir=str(out / "mpc"), extra={**targets, "planner": "mpc"})
+    direct = run_task("reach", out_dir=str(out / "direct"), extra={**targets, "planner": "direct"})
+    return mpc, direct, out
+
+
+def test_both_hands_reach_within_2cm_in_3s_and_hold(mpc_and_direct):
+    mpc, _, out = mpc_and_direct
+    assert mpc["success"] and not mpc["fell"]
+    assert mpc["target_reachable"] == {"right": True, "left": True}
+    assert mpc["reached_and_held_from_s"] <= 3.0
+    assert max(mpc["final_error_m"].values()) < 0.02
+    assert mpc["mpc_solve_ms"]["median"] > 0
+    assert (out / "mpc" / "reach.png").stat().st_size > 10_000
+
+
+def test_mpc_paths_are_far_smoother_than_direct_ik(mpc_and_direct):
+    mpc, direct, _ = mpc_and_direct
+    assert mpc["peak_jerk_mps3"]["measured"] * 10 < direct["peak_jerk_mps3"]["measured"]
+
+
+def test_world_frame_targets_and_bad_input(tmp_path):
+    summary = run_task("reach", duration=3.5, out_dir=str(tmp_path), extra={"right": "0.45,-0.25,1.13", "frame": "world"})
+    assert np.allclose(summary["targets_pelvis_frame"]["right"], [0.45, -0.25, 0.05], atol=0.01)
+    with pytest.raises(ValueError, match="--right must be X,Y,Z"):
+        run_task("reach", out_dir=str(tmp_path), extra={"right": "0.4,a,0"})
+    with pytest.raises(ValueError, match="outside the arm workspace"):
+        run_task("reach", out_dir=str(tmp_path), extra={"right": "3,0,0"})
