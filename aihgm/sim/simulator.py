@@ -36,11 +36,12 @@ class Proprioception:
 class Simulator:
     """Steps a :class:`~aihgm.worlds.world.World`; reads sensors by name; applies joint torques."""
 
-    def __init__(self, world: World, seed: int = 0, encoder_noise: float = 0.0, pose: dict[str, float] | None = None):
+    def __init__(self, world: World, seed: int = 0, encoder_noise: float | None = None, pose: dict[str, float] | None = None):
+        """``encoder_noise`` (rad) overrides the world's own ``encoder_noise`` when given."""
         self.world = world
         self.model, self.data = world.compile()
         self.rng = np.random.default_rng(seed)
-        self.encoder_noise = float(encoder_noise)
+        self.encoder_noise = float(world.encoder_noise if encoder_noise is None else encoder_noise)
         names = {self.model.joint(i).name for i in range(self.model.njnt)}
         self.joints: tuple[str, ...] = tuple(n for n in JOINT_NAMES if n in names)
         self._qpos = np.array([self.model.joint(n).qposadr[0] for n in self.joints])

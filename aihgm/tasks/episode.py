@@ -69,7 +69,7 @@ class Episode:
             "sim_time_s": round(self.sim.time, 4), "wall_time_s": round(wall, 3),
             "real_time_factor": round(self.sim.time / wall, 2) if wall > 0 else None,
             "perturbations": [p.as_dict() for p in self.sim.world.perturbations],
-            "world": self.sim.world.name, "joints_actuated": len(self.sim.joints),
+            "world": self.sim.world.name, "joints_actuated": len(self.sim.joints), "encoder_noise_rad": self.sim.encoder_noise,
             "min_pelvis_height_m": round(float(self.min_pelvis_height), 4),
             **task_fields, **self.sim.mechanism_status(),
             "video": str(video) if video else None, "out_dir": str(self.out),

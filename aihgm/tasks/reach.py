@@ -24,7 +24,6 @@ from aihgm.worlds import build_world
 TOLERANCE_M, DEADLINE_S, REACH_TIME_S = 0.02, 3.0, 2.0
 SETTLE_S = 0.5  # the robot stands (arms at nominal) before the reach starts; times below count from the reach's start
 STABILITY_PERIOD = 20  # joint ticks per stability tick (500 Hz / 25 Hz)
-ENCODER_NOISE = 1e-3
 DEFAULT_TARGETS = {"right": (0.45, -0.25, 0.05), "left": (0.45, 0.25, 0.05)}
 
 
@@ -49,7 +48,7 @@ def run(seed: int = 0, duration: float | None = None, perturbations=(), out_dir=
     extra = extra or {}
     given = {side: parse_point(extra.get(side), side) for side in SIDES}
     planner = extra.get("planner") or "mpc"
-    sim = Simulator(build_world("flat", list(perturbations)), seed=seed, encoder_noise=ENCODER_NOISE)
+    sim = Simulator(build_world("flat", list(perturbations)), seed=seed)
     if extra.get("frame", "pelvis") == "world":
         given = {side: None if t is None else _pelvis_frame(sim, t) for side, t in given.items()}
     targets = {side: DEFAULT_TARGETS[side] if t is None else t for side, t in given.items()}  # defaults: pelvis frame

@@ -1,4 +1,4 @@
-"""``aihgm run stand``: the robot holds its nominal pose under the joint level's impedance reflex at 500 Hz.
+"""``aihgm run stand``: the robot holds its nominal pose under the joint level (belief, impedance reflex, actuator) at 500 Hz.
 
 Success: no fall and the pelvis never below 1.0 m for the whole run.
 """
@@ -8,29 +8,28 @@ from __future__ import annotations
 import numpy as np
 
 from aihgm.body.valkyrie_table import NOMINAL_POSE
-from aihgm.components.impedance import default_gains, impedance_torque
+from aihgm.levels.joint import JointLevel
 from aihgm.sim.simulator import Simulator
 from aihgm.tasks.episode import Episode
 from aihgm.worlds import build_world
 
 MIN_PELVIS_HEIGHT = 1.0  # m
-ENCODER_NOISE = 1e-3  # rad, standard deviation of the encoders' white noise
 
 
 def run(seed: int = 0, duration: float | None = None, perturbations=(), out_dir=None, video=None, extra=None) -> dict:
     world = build_world("flat", list(perturbations))
-    sim = Simulator(world, seed=seed, encoder_noise=ENCODER_NOISE)
+    sim = Simulator(world, seed=seed)
     episode = Episode("stand", sim, seed, 10.0 if duration is None else duration, out_dir, video)
-    gains = default_gains(sim.joints)
+    joint_level = JointLevel(sim.joints, sim.effort, dt=sim.dt)
     q_set = np.array([NOMINAL_POSE[name] for name in sim.joints])
     for _ in episode.progress():
-        belief = sim.sense()
-        sim.step(impedance_torque(q_set, belief.q, belief.dq, gains.kp, gains.kd, sim.effort))
+        sensed = sim.sense()
+        sim.step(joint_level.step(sensed.q, sensed.dq, q_set))
         if not episode.after_step():
             break
     _plot_pelvis_height(episode)
     return episode.summary(success=episode.min_pelvis_height >= MIN_PELVIS_HEIGHT,
-                           encoder_noise_rad=ENCODER_NOISE, joint_rate_hz=round(1.0 / sim.dt, 1))
+                           joint_rate_hz=round(1.0 / sim.dt, 1))
 
 
 def _plot_pelvis_height(episode: Episode) -> None:

@@ -21,7 +21,11 @@ def build_world(name: str, perturbations: list[str | Perturbation] = ()) -> Worl
     duplicated = sorted({n for n in names if names.count(n) > 1})
     if duplicated:
         raise ValueError(f"perturbation declared twice: {', '.join(duplicated)}")
-    return WORLDS[name](parsed)
+    world = WORLDS[name](parsed)
+    for p in parsed:
+        if p.name == "noise":
+            world.encoder_noise = float(p.value)
+    return world
 
 
 __all__ = ["World", "WORLDS", "build_world", "parse_perturbation", "Perturbation"]

@@ -6,6 +6,7 @@
     incline=DEG            an up-then-down ramp of two planks pitched ±DEG
     glass=MU               a low-friction plate (default MU 0.3) in the path
     amputate=right|left    the foot removed: the shank stump touches the ground
+    noise=SIGMA            joint encoder noise, standard deviation in rad (default world value 0.001)
 
 Everything is found by name, never by index: amputation deletes bodies, joints, sensors and actuators.
 """
@@ -98,11 +99,17 @@ def parse_perturbation(text: str) -> Perturbation:
         if not 0 < mu <= 2:
             raise ValueError(f"perturbation 'glass': friction must be in (0, 2], got {mu}")
         return Perturbation("glass", mu)
+    if name == "noise":
+        sigma = _number(name, value)
+        if not 0 <= sigma <= 0.1:
+            raise ValueError(f"perturbation 'noise': encoder noise must be in [0, 0.1] rad, got {sigma}")
+        return Perturbation("noise", sigma)
     if name == "amputate":
         if value not in ("right", "left"):
             raise ValueError(f"perturbation 'amputate': choose right or left, got {value!r}")
         return Perturbation("amputate", value)
-    raise ValueError(f"unknown perturbation {name!r}; known: obstacles, push=J, incline=DEG, glass=MU, amputate=right|left")
+    raise ValueError(f"unknown perturbation {name!r}; known: obstacles, push=J, incline=DEG, glass=MU, amputate=right|left, "
+                     "noise=SIGMA")
 
 
 def add_obstacles(spec: mujoco.MjSpec, layout: Layout) -> None:

@@ -20,6 +20,7 @@ class World:
     places: dict[str, tuple] = field(default_factory=dict)  # named points (goals, tables, ...) in the world frame
     mechanisms: list[Mechanism] = field(default_factory=list)
     perturbations: list[Perturbation] = field(default_factory=list)
+    encoder_noise: float = 1e-3  # rad, standard deviation of the joint encoders' white noise (``noise=SIGMA``)
 
     def compile(self) -> tuple[mujoco.MjModel, mujoco.MjData]:
         model = self.spec.compile()

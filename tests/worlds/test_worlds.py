@@ -13,7 +13,7 @@ from aihgm.worlds.mechanisms import push_force
 from aihgm.worlds.scene import add_free_box
 
 PERTURBATIONS = ["obstacles", "push=100", "push=100,from=back,at=0.5", "incline=5", "glass=0.3", "glass", "amputate=right",
-                 "amputate=left"]
+                 "amputate=left", "noise=0.01"]
 
 
 def stand(sim: Simulator, seconds: float) -> None:
@@ -39,7 +39,8 @@ def test_world_compiles_and_steps(world, perturbation):
 @pytest.mark.parametrize("text, message", [
     ("push", "needs a value"), ("push=-3", "must be positive"), ("push=100,from=above", "from='above'"),
     ("incline=abc", "is not a number"), ("incline=45", r"\(0, 20\]"), ("glass=0", r"\(0, 2\]"),
-    ("amputate=middle", "choose right or left"), ("teleport", "unknown perturbation 'teleport'"), ("obstacles=3", "takes no value"),
+    ("amputate=middle", "choose right or left"), ("teleport", "unknown perturbation .teleport."), ("obstacles=3", "takes no value"),
+    ("noise=-1", r"\[0, 0.1\] rad"),
 ])
 def test_bad_perturbations_are_named(text, message):
     with pytest.raises(ValueError, match=message):
@@ -63,15 +64,14 @@ def test_push_profile_impulse_and_peak():
 
 @pytest.mark.parametrize("side, sign", [("front", -1), ("back", 1)])
 def test_push_is_applied_logged_and_moves_the_pelvis(side, sign):
-    sim = Simulator(build_world("flat", [f"push=30,from={side},at=0.2"]))
-    stand(sim, 0.19)
-    x0 = sim.pelvis_position()[0]
-    stand(sim, 0.2)
-    status = sim.mechanism_status()
+    pushed, twin = Simulator(build_world("flat", [f"push=30,from={side},at=0.2"])), Simulator(build_world("flat"))
+    for sim in (pushed, twin):
+        stand(sim, 0.4)
+    status = pushed.mechanism_status()
     assert status["push_applied_impulse_Ns"] == pytest.approx(20.0, rel=0.03)
     assert status["push_peak_force_N"] == pytest.approx(300.0, rel=0.01)
-    assert sign * (sim.pelvis_position()[0] - x0) > 0.005
-    assert np.all(sim.data.xfrc_applied == 0.0)  # cleared after the push
+    assert sign * (pushed.pelvis_position()[0] - twin.pelvis_position()[0]) > 0.01  # against the same run unpushed
+    assert np.all(pushed.data.xfrc_applied == 0.0)  # cleared after the push
 
 
 def test_obstacles_are_three_free_5kg_boxes_resting_on_the_floor():
@@ -193,3 +193,12 @@ def test_penalty_kick_dimensions_and_goal_detection():
         stand(sim, 0.002)
         scored |= penalty_kick.ball_in_goal(sim.data.xpos[ball.id])
     assert scored
+
+
+def test_encoder_noise_is_a_world_parameter():
+    sim = Simulator(build_world("flat", ["noise=0.01"]), seed=5)
+    assert sim.world.encoder_noise == 0.01 and Simulator(build_world("flat")).encoder_noise == 1e-3
+    errors = np.array([sim.sense().q - sim.joint_positions() for _ in range(200)])
+    assert errors.std() == pytest.approx(0.01, rel=0.05)
+    quiet = Simulator(build_world("flat", ["noise=0"]))
+    assert np.array_equal(quiet.sense().q, quiet.joint_positions())
