@@ -12,18 +12,24 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import os
 import pkgutil
 import sys
 
 
+_RESULT = sys.stdout  # where the result goes; everything else printed meanwhile is sent to stderr (see main)
+
+
 def _print(obj: dict, as_json: bool) -> None:
     if as_json:
-        sys.stdout.write(json.dumps(obj) + "\n")
+        _RESULT.write(json.dumps(obj) + "\n")
+        _RESULT.flush()
     else:
         for key, value in obj.items():
             if isinstance(value, (list, dict)) and len(json.dumps(value)) > 100:
                 value = f"<{type(value).__name__} of {len(value)}>"
-            print(f"{key:>22}: {value}")
+            _RESULT.write(f"{key:>22}: {value}\n")
+        _RESULT.flush()
 
 
 def _model_show(args: argparse.Namespace) -> int:
@@ -100,13 +106,26 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _stdout_to_stderr():
+    """Send file descriptor 1 to stderr, so that banners printed by C libraries (qpOASES, Ipopt) cannot break the
+    one-JSON-object-on-stdout contract; return a writer for the real stdout."""
+    sys.stdout.flush()
+    real = os.fdopen(os.dup(1), "w")
+    os.dup2(2, 1)
+    return real
+
+
 def main(argv: list[str] | None = None) -> int:
+    global _RESULT
     args = build_parser().parse_args(argv)
+    _RESULT = _stdout_to_stderr()
     try:
         return args.func(args)
     except (ValueError, KeyError) as error:
         sys.stderr.write(f"aihgm: error: {error}\n")
         return 2
+    finally:
+        _RESULT.flush()
 
 
 if __name__ == "__main__":

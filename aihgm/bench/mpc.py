@@ -143,6 +143,18 @@ def run(quick: bool = False) -> dict:
         (bounded if plan.constrained_axes else fast).append(dt)
         plans.append(plan)
 
+    print("aihgm with CasADi qpOASES for the bounded axes ...", file=log)
+    casadi_mpc = MinimumJerkMPC(dt=DT, horizon_max=HORIZON_MAX, p_bounds=P_BOUNDS, v_bounds=V_BOUNDS, a_bounds=A_BOUNDS,
+                                qp_solver="qpoases").prepare()
+    casadi_times, casadi_err = [], 0.0
+    for (state, target, ttg), plan in zip(seq, plans):
+        if not plan.constrained_axes:
+            continue
+        t0 = time.perf_counter()
+        other = casadi_mpc.plan(state, target, ttg)
+        casadi_times.append(time.perf_counter() - t0)
+        casadi_err = max(casadi_err, float(np.abs(other.positions - plan.positions).max()))
+
     print(f"naive Opti: {len(naive_seq)} solves ...", file=log)
     naive = NaiveOpti()
     naive_times, builds, err = [], [], 0.0
@@ -167,6 +179,8 @@ def run(quick: bool = False) -> dict:
         "aihgm_closed_form": _stats(fast),
         "aihgm_bounded": {**_stats(bounded), "qp_iterations_max": max(p.iterations for p in plans),
                           "solvers": sorted({p.solver for p in plans})},
+        "aihgm_bounded_casadi_qpoases": {**_stats(casadi_times), "max_position_difference_m": casadi_err,
+                                         "solver": "same condensed QP, solved by CasADi conic/qpOASES (cached solver)"},
         "naive_opti": {**baseline, "solver": "casadi.Opti + ipopt, multiple shooting, built once per horizon (build not timed)",
                        "build_median_ms": round(1e3 * float(np.median(builds)), 1) if builds else None},
         "speedup_median": round(baseline["median_ms"] / ours["median_ms"], 1),
