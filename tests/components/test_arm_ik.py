@@ -60,3 +60,11 @@ def test_bad_input_is_named(ik):
         ik.solve({"middle": (0.1, 0.2, 0.3)})
     with pytest.raises(KeyError, match="unknown torso joint"):
         ik.hand_positions(ik.nominal, {"neckYaw": 0.1})
+
+
+def test_torso_yaw_extends_the_reach_for_the_conveyor():
+    arms_only, with_torso = HandIK(), HandIK(use_torso_yaw=True)
+    targets = {"right": (0.2, -0.7, 0.3), "left": (0.6, -0.1, 0.1)}  # both hands turned to the right
+    a, b = arms_only.solve(targets), with_torso.solve(targets)
+    assert b.joints[0] == "torsoYaw" and b.q[0] < -0.2 and with_torso.lower[0] <= b.q[0] <= with_torso.upper[0]
+    assert max(b.error_m.values()) < 0.25 * max(a.error_m.values())
