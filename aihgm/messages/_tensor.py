@@ -126,22 +126,6 @@ def check_model(
     if num_states is None:
         raise ValueError("num_states is needed when B is not given")
     nf = len(num_states)
-    for m, deps in enumerate(A_dependencies):
-        if any((not 0 <= f < nf) for f in deps):
-            raise ValueError(f"A_dependencies[{m}] = {list(deps)} names a factor outside 0..{nf - 1}")
-        want = tuple(num_states[f] for f in deps)
-        got = tuple(A[m].shape[batch_axes + 1:])
-        if got != want:
-            raise ValueError(
-                f"A[{m}] has state axes {got} but A_dependencies[{m}] = {list(deps)} implies {want}"
-            )
-        if is_concrete(A[m]):
-            sums = np.asarray(A[m]).sum(axis=batch_axes)
-            if not np.allclose(sums, 1.0, atol=atol):
-                raise ValueError(
-                    f"A[{m}] columns must sum to one over the observation axis; "
-                    f"found sums in [{sums.min():.4g}, {sums.max():.4g}]"
-                )
     if B is not None:
         for f, deps in enumerate(B_dependencies):
             if any((not 0 <= d < nf) for d in deps):
@@ -160,4 +144,20 @@ def check_model(
                         f"B[{f}] columns must sum to one over the next-state axis; "
                         f"found sums in [{sums.min():.4g}, {sums.max():.4g}]"
                     )
+    for m, deps in enumerate(A_dependencies):
+        if any((not 0 <= f < nf) for f in deps):
+            raise ValueError(f"A_dependencies[{m}] = {list(deps)} names a factor outside 0..{nf - 1}")
+        want = tuple(num_states[f] for f in deps)
+        got = tuple(A[m].shape[batch_axes + 1:])
+        if got != want:
+            raise ValueError(
+                f"A[{m}] has state axes {got} but A_dependencies[{m}] = {list(deps)} implies {want}"
+            )
+        if is_concrete(A[m]):
+            sums = np.asarray(A[m]).sum(axis=batch_axes)
+            if not np.allclose(sums, 1.0, atol=atol):
+                raise ValueError(
+                    f"A[{m}] columns must sum to one over the observation axis; "
+                    f"found sums in [{sums.min():.4g}, {sums.max():.4g}]"
+                )
     return list(num_states)
