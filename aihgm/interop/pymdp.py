@@ -92,7 +92,10 @@ def _batch(x, batch_size: int, event_ndim: int, name: str):
             return x
         if x.shape[0] == 1:
             return jnp.broadcast_to(x, (batch_size,) + x.shape[1:])
-    raise ValueError(f"{name} has shape {x.shape}; expected {event_ndim} event axes with an optional batch axis of {batch_size}")
+    raise ValueError(
+        f"{name} has shape {x.shape}; its dependency list implies {event_ndim} axes, plus an optional batch axis of "
+        f"{batch_size}"
+    )
 
 
 _LEAVES = ("A", "B", "C", "D", "E", "pA", "pB", "gamma", "alpha")

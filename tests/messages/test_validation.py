@@ -55,10 +55,10 @@ def test_other_bad_arguments(model):
     with pytest.raises(ValueError, match="inference_algo"):
         Agent(**_kw(model), inference_algo="mmp")
     with pytest.raises(ValueError, match="must contain factor"):
-        Agent(**_kw(model, B_dependencies=[[0], [0], [2, 1]]))
+        Agent(**_kw(model, B_dependencies=[[0], [0, 2], [2, 1]]))
     agent = Agent(**_kw(model), action_selection="stochastic")
     q_pi = jnp.ones((1, agent.policies.num_policies)) / agent.policies.num_policies
-    with pytest.raises(ValueError, match="rng"):
+    with pytest.raises(ValueError, match="random number generator key"):
         agent.sample_action(q_pi)
     with pytest.raises(ValueError, match="modalities"):
         agent.infer_states([jnp.zeros(1, dtype=int)], agent.D)
