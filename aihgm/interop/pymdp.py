@@ -308,6 +308,7 @@ class Agent:
             raise ValueError("valid_steps is not supported by aihgm's Agent")
         if not isinstance(empirical_prior, (list, tuple)) or len(empirical_prior) != self.num_factors:
             raise ValueError(f"empirical_prior must be a list with one entry per factor ({self.num_factors})")
+        raw_indices = preprocess_fn is None and mask is None and not self.categorical_obs
         o = preprocess_fn(observations) if preprocess_fn is not None else self._obs_distributions(observations)
         A = list(self.A)
         if mask is not None:
@@ -320,6 +321,9 @@ class Agent:
 
         if self.inference_algo in ("fpi", "exact"):
             o_t = [x[:, -1] if x.ndim == 3 else x for x in o]
+            if raw_indices:  # integer observations: the likelihood is one slice of A
+                o_t = [jnp.asarray(x).astype(jnp.int32) for x in observations]
+                o_t = [x[:, -1] if x.ndim == 2 else x for x in o_t]
             if self.inference_algo == "fpi":
                 fn = lambda a, ob, p: _cat.fpi(a, ob, p, Ad, self.num_iter)  # noqa: E731
             else:

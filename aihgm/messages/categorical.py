@@ -61,8 +61,11 @@ def log_likelihoods(A: Sequence[jax.Array], obs: Sequence[jax.Array]) -> list[ja
     """
     out = []
     for A_m, o_m in zip(A, obs):
-        o_m = _as_distribution(o_m, A_m.shape[0])
-        out.append(jnp.tensordot(o_m, log_stable(A_m), axes=([-1], [0])))
+        o_m = jnp.asarray(o_m)
+        if jnp.issubdtype(o_m.dtype, jnp.integer):  # a sample: read one slice of A (no contraction)
+            out.append(log_stable(jnp.take(A_m, o_m, axis=0)))
+        else:
+            out.append(jnp.tensordot(o_m, log_stable(A_m), axes=([-1], [0])))
     return out
 
 
