@@ -39,7 +39,7 @@ def quat_about(axis: str, angle: float) -> list[float]:
 
 
 def add_static_box(parent, name: str, size, pos, rgba=(0.6, 0.5, 0.4, 1.0), quat=(1, 0, 0, 0), friction=None, priority=0):
-    """A box welded to ``parent`` (world furniture), ``size`` as full lengths."""
+    """A static box fixed to ``parent`` (world furniture), ``size`` as full lengths."""
     geom = parent.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_BOX, size=[s / 2 for s in size], pos=list(pos),
                            quat=list(quat), rgba=list(rgba))
     geom.priority = priority
