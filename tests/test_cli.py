@@ -23,3 +23,9 @@ def test_unknown_bench_and_task_are_named():
     assert out.returncode != 0 and "unknown benchmark 'nothing'" in out.stderr
     out = subprocess.run([sys.executable, "-m", "aihgm.cli", "run", "dance"], capture_output=True, text=True)
     assert out.returncode == 2 and "unknown task 'dance'" in out.stderr
+
+
+def test_bench_stand_reports_the_loop_next_to_raw_stepping():
+    report, _ = _json_stdout("bench", "stand", "--quick", "--json")
+    assert report["raw_mj_step"]["steps_per_s"] > 0 and report["stand_loop"]["real_time_factor"] > 1.0
+    assert report["loop_over_raw"] == round(report["stand_loop"]["steps_per_s"] / report["raw_mj_step"]["steps_per_s"], 3)

@@ -85,11 +85,18 @@ class Simulator:
         except KeyError:
             raise KeyError(f"no sensor {name!r}; known: {', '.join(self._sensor)}") from None
 
-    def sense(self) -> Proprioception:
+    def sense_joints(self) -> tuple[np.ndarray, np.ndarray]:
+        """The joint encoders alone (positions with noise, velocities): what the 500 Hz joint level reads."""
         d, noise = self.data, self.encoder_noise
         q = d.qpos[self._qpos] + (self.rng.normal(0.0, noise, len(self.joints)) if noise > 0 else 0.0)
+        return q, d.qvel[self._qvel]
+
+    def sense(self) -> Proprioception:
+        """Everything proprioceptive (the encoders drawn as in :meth:`sense_joints`), IMUs and foot force/torque."""
+        d = self.data
+        q, dq = self.sense_joints()
         return Proprioception(
-            time=float(d.time), q=q, dq=d.qvel[self._qvel].copy(),
+            time=float(d.time), q=q, dq=dq,
             pelvis_orientation=self.sensor("pelvis_imu:orientation"), pelvis_gyro=self.sensor("pelvis_imu:gyro"),
             pelvis_accelerometer=self.sensor("pelvis_imu:accelerometer"),
             torso_orientation=self.sensor("torso_imu:orientation"), torso_gyro=self.sensor("torso_imu:gyro"),

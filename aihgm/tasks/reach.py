@@ -62,9 +62,9 @@ def run(seed: int = 0, duration: float | None = None, perturbations=(), out_dir=
     feedforward = np.zeros(len(sim.joints))
     hands, joints_log, times = [], [], []
     for tick in episode.progress():
-        belief_sensors = sim.sense()
+        q_measured, dq_measured = sim.sense_joints()
         if tick % STABILITY_PERIOD == 0 and joint_level.q_hat is not None:
-            feedforward[arm_index] = gravity.torques(joint_level.q_hat, belief_sensors.pelvis_orientation)[arm_index]
+            feedforward[arm_index] = gravity.torques(joint_level.q_hat, sim.sensor("pelvis_imu:orientation"))[arm_index]
             if sim.time >= SETTLE_S - 1e-9:
                 if reacher.target is None:
                     reacher.start(joint_level.q_hat[arm_index], targets, REACH_TIME_S, torso, now=sim.time)
@@ -72,7 +72,7 @@ def run(seed: int = 0, duration: float | None = None, perturbations=(), out_dir=
                 times.append(sim.time - SETTLE_S)
                 hands.append(np.concatenate([_pelvis_frame(sim, sim.data.site(f"{s}_hand").xpos) for s in SIDES]))
                 joints_log.append(sim.joint_positions()[arm_index])
-        sim.step(joint_level.step(belief_sensors.q, belief_sensors.dq, q_set, feedforward))
+        sim.step(joint_level.step(q_measured, dq_measured, q_set, feedforward))
         if not episode.after_step():
             break
     times, hands, joints_log = np.array(times), np.array(hands), np.array(joints_log)

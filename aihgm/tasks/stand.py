@@ -23,8 +23,7 @@ def run(seed: int = 0, duration: float | None = None, perturbations=(), out_dir=
     joint_level = JointLevel(sim.joints, sim.effort, dt=sim.dt)
     q_set = np.array([NOMINAL_POSE[name] for name in sim.joints])
     for _ in episode.progress():
-        sensed = sim.sense()
-        sim.step(joint_level.step(sensed.q, sensed.dq, q_set))
+        sim.step(joint_level.step(*sim.sense_joints(), q_set))
         if not episode.after_step():
             break
     _plot_pelvis_height(episode)
