@@ -1,0 +1,50 @@
+"""Benchmark: the walking run's real-time factor next to raw ``mj_step`` of the same model, in the same run.
+
+Both on one thread. The walking run is the full loop of ``aihgm run walk`` (sensing, the 25 Hz walker with its
+estimator, IK and feedforward, the 500 Hz joint impedance, physics); the baseline steps the same compiled world
+with zero torque from the same start (it falls, which costs MuJoCo a little more contact work, so the ratio is
+conservative).
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import time
+
+import mujoco
+import numpy as np
+
+
+def run(quick: bool = False) -> dict:
+    from aihgm.tasks.walk import WalkRun
+
+    seconds = 2.0 if quick else 6.0
+    walk = WalkRun(seed=0)
+    model, data = walk.sim.model, walk.sim.data
+    steps = int(round(seconds / walk.sim.dt))
+    # raw MuJoCo on a copy of the same state
+    raw = mujoco.MjData(model)
+    raw.qpos[:], raw.qvel[:] = data.qpos, data.qvel
+    mujoco.mj_forward(model, raw)
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        mujoco.mj_step(model, raw)
+    raw_wall = time.perf_counter() - t0
+    walk.walker.set_target(2.0, 0.0)
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        walk.step()
+    walk_wall = time.perf_counter() - t0
+    sim_time = steps * walk.sim.dt
+    return {
+        "benchmark": "walk", "simulated_s": sim_time, "steps": steps,
+        "raw_mj_step_rtf": round(sim_time / raw_wall, 2), "raw_steps_per_s": round(steps / raw_wall),
+        "walking_run_rtf": round(sim_time / walk_wall, 2),
+        "walking_over_raw": round(raw_wall / walk_wall, 3),
+        "walker_ticks": int(np.ceil(steps / walk.ticks)),
+        "walker_ms_per_tick_upper_bound": round(1e3 * (walk_wall - raw_wall) / np.ceil(steps / walk.ticks), 3),
+    }

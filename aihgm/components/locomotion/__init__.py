@@ -1,0 +1,13 @@
+"""Locomotion for the stability level: footstep planning, DCM centre-of-mass planning, swing trajectories, leg IK,
+base state estimation, and the walking controller that joins them (:class:`WalkingController`)."""
+
+from aihgm.components.locomotion.com_plan import capture_footstep, dcm, dcm_offset, lipm_step, omega
+from aihgm.components.locomotion.estimator import BaseEstimator, BaseState
+from aihgm.components.locomotion.footsteps import Foothold, StepLimits, next_footstep, plan_footsteps
+from aihgm.components.locomotion.leg_ik import LegIK, RobotKinematics
+from aihgm.components.locomotion.swing import SwingFoot, quintic
+from aihgm.components.locomotion.walker import JointCommand, WalkingController, WalkParams
+
+__all__ = ["BaseEstimator", "BaseState", "Foothold", "JointCommand", "LegIK", "RobotKinematics", "StepLimits",
+           "SwingFoot", "WalkParams", "WalkingController", "capture_footstep", "dcm", "dcm_offset", "lipm_step",
+           "next_footstep", "omega", "plan_footsteps", "quintic"]

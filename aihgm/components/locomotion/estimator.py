@@ -1,0 +1,124 @@
+"""Base state estimation from what the stability level may see: pelvis IMU, foot force/torque, joint-state belief.
+
+* Orientation: the pelvis IMU's orientation (and its gyro for the angular rate).
+* Contact: a foot is in contact while its sensed normal load exceeds ``contact_load`` (with hysteresis).
+* Position (leg odometry): a foot that comes into contact is anchored where kinematics put it at that instant;
+  while anchored, pelvis = anchor − R·r_sole(q), with r_sole the sole centre relative to the pelvis from forward
+  kinematics. With both feet down the two estimates are averaged, weighted by load.
+* Velocity: the anchored feet do not move, J_sole [v_pelvis; ω; q̇] = 0, solved (least squares over the loaded
+  feet) for the pelvis' linear velocity given ω from the gyro; the CoM velocity is then J_com [v; ω; q̇].
+
+No simulator ground truth enters; drift comes from foot slip and encoder noise only.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from aihgm.components.locomotion.leg_ik import SIDES, RobotKinematics, quat_wxyz_to_matrix
+
+
+@dataclass
+class BaseState:
+    pelvis: np.ndarray  # world position of the pelvis origin
+    R: np.ndarray  # pelvis orientation (world from pelvis)
+    velocity: np.ndarray  # pelvis linear velocity (world)
+    com: np.ndarray
+    com_velocity: np.ndarray
+    contact: dict  # side -> bool
+    load: dict  # side -> normal load (N)
+    soles: dict  # side -> (position, rotation) in the world, from kinematics
+    anchors: dict  # side -> anchored sole position (world) or None
+    yaw: float
+
+
+class BaseEstimator:
+    def __init__(self, kin: RobotKinematics, start_pelvis=(0.0, 0.0, 1.0), contact_load: float = 120.0,
+                 release_load: float = 60.0):
+        self.kin = kin
+        self.contact_load, self.release_load = contact_load, release_load
+        self.pelvis = np.array(start_pelvis, float)
+        self.anchors: dict = {s: None for s in SIDES}
+        self.contact = {s: False for s in SIDES}
+        self._q = pin.neutral(kin.model)
+        self._v = np.zeros(kin.model.nv)
+        self.state: BaseState | None = None
+
+    def initialise(self, prop, pelvis_xy=(0.0, 0.0)) -> BaseState:
+        """Start on both feet: the pelvis at ``pelvis_xy`` and a height such that the lowest sole is at z = 0."""
+        R = quat_wxyz_to_matrix(prop.pelvis_orientation)
+        rel = self._relative_soles(prop, R)
+        low = min(rel[s][0][2] for s in SIDES)
+        self.pelvis = np.array([pelvis_xy[0], pelvis_xy[1], -low])
+        for s in SIDES:
+            self.anchors[s] = self.pelvis + rel[s][0]
+            self.contact[s] = True
+        return self.update(prop)
+
+    def _relative_soles(self, prop, R):
+        kin, q = self.kin, self._q
+        q[:3] = 0.0
+        q[3:7] = pin.Quaternion(R).coeffs()
+        q[kin.q_index] = prop.q
+        pin.computeJointJacobians(kin.model, kin.data, q)
+        pin.updateFramePlacements(kin.model, kin.data)
+        return {s: (kin.data.oMf[kin.sole[s]].translation.copy(), kin.data.oMf[kin.sole[s]].rotation.copy()) for s in SIDES}
+
+    def update(self, prop, expected_contact: dict | None = None) -> BaseState:
+        """``expected_contact`` (side -> bool) lets the walker veto a contact (a swing foot brushing the ground)."""
+        kin, m, d = self.kin, self.kin.model, self.kin.data
+        R = quat_wxyz_to_matrix(prop.pelvis_orientation)
+        rel = self._relative_soles(prop, R)  # also leaves the Jacobians of this configuration in d
+        load = {s: (-float(prop.foot_force[s][2]) if s in prop.foot_force else 0.0) for s in SIDES}
+        for s in SIDES:
+            allowed = True if expected_contact is None else expected_contact.get(s, True)
+            if self.contact[s]:
+                self.contact[s] = load[s] > self.release_load
+            else:
+                self.contact[s] = allowed and load[s] > self.contact_load
+        loaded = [s for s in SIDES if self.contact[s]]
+        if not loaded:  # flight or a fall: keep the last pelvis estimate, pick the more loaded foot
+            loaded = [max(SIDES, key=lambda s: load[s])]
+        # anchor newly loaded feet using the estimate from the feet already anchored
+        anchored = [s for s in loaded if self.anchors[s] is not None]
+        if anchored:
+            w = np.array([max(load[s], 1.0) for s in anchored])
+            pelvis = sum(wi * (self.anchors[s] - rel[s][0]) for wi, s in zip(w, anchored)) / w.sum()
+        else:
+            pelvis = self.pelvis
+        for s in SIDES:
+            if self.contact[s] and self.anchors[s] is None:
+                self.anchors[s] = pelvis + rel[s][0]
+            elif not self.contact[s]:
+                self.anchors[s] = None
+        self.pelvis = pelvis
+        # velocities from the stance constraint
+        omega = np.asarray(prop.pelvis_gyro, float)
+        v = self._v
+        v[:] = 0.0
+        v[3:6] = omega
+        v[kin.v_index] = prop.dq
+        A, b = [], []
+        top = max(load[s] for s in loaded)
+        for s in loaded:
+            if top > 0 and load[s] < 0.3 * top:  # a foot barely loaded may be sliding or lifting: no velocity evidence
+                continue
+            wgt = np.sqrt(max(load[s], 1.0) / max(top, 1.0))
+            J = pin.getFrameJacobian(m, d, kin.sole[s], pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[:3]
+            A.append(wgt * J[:, :3]), b.append(-wgt * (J @ v))
+        A, b = np.vstack(A), np.concatenate(b)
+        v_local = np.linalg.lstsq(A, b, rcond=None)[0]  # base linear velocity in the pelvis frame
+        v[:3] = v_local
+        Jc = pin.jacobianCenterOfMass(m, d, self._q, True)
+        com_rel = d.com[0].copy()
+        com_vel = Jc @ v
+        self.state = BaseState(
+            pelvis=pelvis.copy(), R=R, velocity=R @ v_local, com=pelvis + com_rel, com_velocity=com_vel,
+            contact=dict(self.contact), load=load,
+            soles={s: (pelvis + rel[s][0], rel[s][1]) for s in SIDES},
+            anchors={s: (None if self.anchors[s] is None else self.anchors[s].copy()) for s in SIDES},
+            yaw=float(np.arctan2(R[1, 0], R[0, 0])))
+        return self.state

@@ -1,0 +1,120 @@
+"""Leg kinematics through Pinocchio: numerical inverse kinematics of both legs for a pelvis pose and two sole poses.
+
+The solve is damped Gauss–Newton on the 6-D pose error of each sole frame, e = log₆(M⁻¹ M_d) in the sole's own
+frame, with the leg's six joints as unknowns (the legs are independent given the pelvis):
+
+    Δq = (JᵀJ + λ²I)⁻¹ Jᵀ e,   q ← clip(q + Δq, limits).
+
+Warm-started from the previous solution, two or three iterations per 25 Hz tick reach sub-millimetre accuracy.
+The model is loaded once; no allocation-heavy work happens in the loop beyond Pinocchio's own calls.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from aihgm.body.pinocchio_model import load_pinocchio
+
+LEG_JOINTS = ("HipYaw", "HipRoll", "HipPitch", "KneePitch", "AnklePitch", "AnkleRoll")
+SIDES = ("left", "right")
+
+
+def yaw_matrix(yaw: float) -> np.ndarray:
+    c, s = np.cos(yaw), np.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    return pin.rpy.rpyToMatrix(roll, pitch, yaw)
+
+
+def quat_wxyz_to_matrix(q: np.ndarray) -> np.ndarray:
+    w, x, y, z = q
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+class RobotKinematics:
+    """Pinocchio's model of the robot with a name map to the simulator's joint order (a missing joint stays 0)."""
+
+    def __init__(self, joints: tuple[str, ...]):
+        self.model, self.data = load_pinocchio()
+        m = self.model
+        self.joints = tuple(joints)
+        self.q_index = np.array([m.joints[m.getJointId(n)].idx_q for n in joints])
+        self.v_index = np.array([m.joints[m.getJointId(n)].idx_v for n in joints])
+        self.sole = {s: m.getFrameId(f"{s}_sole_centre") for s in SIDES}
+        self.leg_q = {s: np.array([m.joints[m.getJointId(s + j)].idx_q for j in LEG_JOINTS]) for s in SIDES}
+        self.leg_v = {s: np.array([m.joints[m.getJointId(s + j)].idx_v for j in LEG_JOINTS]) for s in SIDES}
+        self.lower, self.upper = m.lowerPositionLimit.copy(), m.upperPositionLimit.copy()
+        self.mass = float(pin.computeTotalMass(m))
+        self.q = pin.neutral(m)
+        # leg joint -> position in the simulator's arrays (or -1 when missing, e.g. an amputated ankle)
+        where = {n: i for i, n in enumerate(self.joints)}
+        self.leg_in_sim = {s: np.array([where.get(s + j, -1) for j in LEG_JOINTS]) for s in SIDES}
+
+    def configuration(self, pelvis_pos, pelvis_R, q_joints: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """Pinocchio configuration from a pelvis pose and the simulator-ordered joint vector."""
+        q = self.q if out is None else out
+        q[:3] = pelvis_pos
+        q[3:7] = pin.Quaternion(np.asarray(pelvis_R)).coeffs()  # x, y, z, w
+        q[self.q_index] = q_joints
+        return q
+
+    def joints_of(self, q: np.ndarray) -> np.ndarray:
+        return q[self.q_index].copy()
+
+
+class LegIK:
+    """Both legs' IK: sole poses (world) for a pelvis pose (world) → leg joint angles, warm-started."""
+
+    def __init__(self, kin: RobotKinematics, damping: float = 1e-3, iterations: int = 3):
+        self.kin, self.damping, self.iterations = kin, damping, iterations
+        self.q = pin.neutral(kin.model)
+        self.error = {s: np.inf for s in SIDES}
+
+    def seed(self, q_joints: np.ndarray) -> None:
+        self.q[self.kin.q_index] = q_joints
+
+    def solve(self, pelvis_pos, pelvis_R, soles: dict, q_joints: np.ndarray | None = None, iterations: int | None = None) -> np.ndarray:
+        """Leg angles (in the simulator's joint order, other joints from ``q_joints`` or the last seed) reaching ``soles``.
+
+        ``soles`` maps a side to ``(position (3,), rotation (3, 3))`` of that sole centre in the world frame; sides
+        not in it keep their current angles.
+        """
+        kin, m, d, q = self.kin, self.kin.model, self.kin.data, self.q
+        if q_joints is not None:
+            legs = {s: q[kin.leg_q[s]].copy() for s in SIDES}
+            q[kin.q_index] = q_joints
+            for s in SIDES:  # keep the warm start of the legs
+                q[kin.leg_q[s]] = legs[s]
+        q[:3] = pelvis_pos
+        q[3:7] = pin.Quaternion(np.asarray(pelvis_R)).coeffs()
+        targets = {s: pin.SE3(np.asarray(R), np.asarray(p)) for s, (p, R) in soles.items()}
+        lam2 = self.damping**2
+        for _ in range(self.iterations if iterations is None else iterations):
+            pin.computeJointJacobians(m, d, q)
+            pin.updateFramePlacements(m, d)
+            for s, M_d in targets.items():
+                fid = kin.sole[s]
+                e = pin.log6(d.oMf[fid].actInv(M_d)).vector
+                self.error[s] = float(np.linalg.norm(e))
+                J = pin.getFrameJacobian(m, d, fid, pin.ReferenceFrame.LOCAL)[:, kin.leg_v[s]]
+                dq = np.linalg.solve(J.T @ J + lam2 * np.eye(6), J.T @ e)
+                idx = kin.leg_q[s]
+                q[idx] = np.clip(q[idx] + dq, kin.lower[idx], kin.upper[idx])
+        return q[kin.q_index].copy()
+
+    def com(self) -> np.ndarray:
+        """Centre of mass of the last solution (world frame)."""
+        return pin.centerOfMass(self.kin.model, self.kin.data, self.q).copy()
+
+    def sole_poses(self, q_full: np.ndarray | None = None) -> dict:
+        kin = self.kin
+        q = self.q if q_full is None else q_full
+        pin.framesForwardKinematics(kin.model, kin.data, q)
+        return {s: (kin.data.oMf[kin.sole[s]].translation.copy(), kin.data.oMf[kin.sole[s]].rotation.copy()) for s in SIDES}

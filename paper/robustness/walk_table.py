@@ -1,0 +1,127 @@
+"""Robustness counts of the walking controller (issue 6): writes walk_table.json (every trial) and walk_table.md.
+
+Resumable: each trial's result is written to the JSON as soon as it finishes; a rerun skips finished trials.
+
+    python paper/robustness/walk_table.py [--only GROUP] [--seeds N]
+
+Groups: random targets (20 seeds, 1–5 m at any bearing), then walking 4 m under each perturbation (10 seeds):
+push from the front / back (push=100 at 3 s), incline 5°, glass 0.3, obstacles, right foot amputated; and partial
+autonomy (random pelvis targets re-drawn every 2 s for 60 s, 10 seeds: success = no fall).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
+
+from aihgm.tasks.walk import SETTLE_TIME, SUCCESS_RADIUS, WalkRun  # noqa: E402
+
+HERE = Path(__file__).resolve().parent
+OUT_JSON, OUT_MD = HERE / "walk_table.json", HERE / "walk_table.md"
+FALL_Z, FALL_TILT = 0.8, np.deg2rad(60.0)
+
+GROUPS = {
+    "random_targets": dict(seeds=20, need=19, perturb=[], label="20 random targets 1–5 m, any bearing"),
+    "push_front": dict(seeds=10, need=8, perturb=["push=100,from=front,at=3"], label="push 66.7 N·s from the front"),
+    "push_back": dict(seeds=10, need=8, perturb=["push=100,from=back,at=3"], label="push 66.7 N·s from the back"),
+    "incline": dict(seeds=10, need=8, perturb=["incline=5"], label="5° incline up and down"),
+    "glass": dict(seeds=10, need=8, perturb=["glass=0.3"], label="friction-0.3 plate"),
+    "obstacles": dict(seeds=10, need=8, perturb=["obstacles"], label="three 5 kg obstacles"),
+    "amputate_right": dict(seeds=10, need=7, perturb=["amputate=right"], label="right foot amputated"),
+    "partial_autonomy": dict(seeds=10, need=9, perturb=[], label="random targets at 0.5 Hz for 60 s (no fall)"),
+}
+
+
+def random_target(seed: int) -> tuple[float, float]:
+    rng = np.random.default_rng(500 + seed)
+    r, bearing = rng.uniform(1.0, 5.0), rng.uniform(-np.pi, np.pi)
+    return float(r * np.cos(bearing)), float(r * np.sin(bearing))
+
+
+def trial(group: str, seed: int) -> dict:
+    spec = GROUPS[group]
+    run = WalkRun(seed, spec["perturb"])
+    sim, walker = run.sim, run.walker
+    if group == "partial_autonomy":
+        rng = np.random.default_rng(900 + seed)
+        duration, fell = 60.0, None
+        for k in range(int(duration / sim.dt)):
+            if k % int(2.0 / sim.dt) == 0:
+                here = sim.pelvis_position()[:2] if k == 0 else walker.state.pelvis[:2]
+                walker.set_target(*(here + rng.uniform(-1.0, 1.0, 2)))
+            run.step()
+            if sim.pelvis_position()[2] < FALL_Z or sim.pelvis_tilt() > FALL_TILT:
+                fell = sim.time
+                break
+        return {"group": group, "seed": seed, "success": fell is None, "fell_at_s": fell, "steps": walker.steps_taken}
+    target = random_target(seed) if group == "random_targets" else (4.0, 0.0)
+    distance = float(np.hypot(*target))
+    duration = 10.0 + 3.0 * distance
+    walker.set_target(*target)
+    arrived, fell = None, None
+    for _ in range(int(duration / sim.dt)):
+        run.step()
+        if sim.pelvis_position()[2] < FALL_Z or sim.pelvis_tilt() > FALL_TILT:
+            fell = sim.time
+            break
+        if walker.arrived:
+            arrived = sim.time if arrived is None else arrived
+            if sim.time - arrived >= SETTLE_TIME:
+                break
+        else:
+            arrived = None
+    error = float(np.hypot(*(sim.pelvis_position()[:2] - np.array(target))))
+    ok = fell is None and arrived is not None and error <= SUCCESS_RADIUS
+    return {"group": group, "seed": seed, "target": [round(t, 3) for t in target], "success": ok, "fell_at_s": fell,
+            "time_to_target_s": arrived if ok else None, "mean_speed_m_s": round(distance / arrived, 3) if ok else None,
+            "final_error_m": round(error, 3), "progress_m": round(float(sim.pelvis_position()[0]), 3),
+            "steps": walker.steps_taken}
+
+
+def load() -> dict:
+    return json.loads(OUT_JSON.read_text()) if OUT_JSON.exists() else {}
+
+
+def write_md(results: dict) -> None:
+    lines = ["# Walking controller: robustness counts (issue 6)", "",
+             "Measured with `paper/robustness/walk_table.py`; every trial is in `walk_table.json`.", "",
+             "| condition | seeds run | successes | target | met | mean speed of successes (m/s) |", "|---|---|---|---|---|---|"]
+    for group, spec in GROUPS.items():
+        rows = [r for k, r in results.items() if r["group"] == group]
+        ok = sum(r["success"] for r in rows)
+        speeds = [r["mean_speed_m_s"] for r in rows if r.get("mean_speed_m_s")]
+        need = f"≥ {spec['need']}/{spec['seeds']}"
+        met = "yes" if len(rows) == spec["seeds"] and ok >= spec["need"] else ("no" if rows else "not run")
+        lines.append(f"| {spec['label']} | {len(rows)} | {ok} | {need} | {met} | {np.mean(speeds):.2f} |" if speeds else
+                     f"| {spec['label']} | {len(rows)} | {ok} | {need} | {met} | – |")
+    OUT_MD.write_text("\n".join(lines) + "\n")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--only", default=None, choices=list(GROUPS))
+    parser.add_argument("--seeds", type=int, default=None, help="run only the first N seeds of each group")
+    args = parser.parse_args()
+    results = load()
+    for group, spec in GROUPS.items():
+        if args.only and group != args.only:
+            continue
+        for seed in range(spec["seeds"] if args.seeds is None else min(args.seeds, spec["seeds"])):
+            key = f"{group}/{seed}"
+            if key in results:
+                continue
+            results[key] = trial(group, seed)
+            OUT_JSON.write_text(json.dumps(results, indent=1))
+            print(key, results[key], flush=True)
+    write_md(results)
+    print(OUT_MD.read_text())
+
+
+if __name__ == "__main__":
+    main()

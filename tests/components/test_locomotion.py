@@ -1,0 +1,170 @@
+"""The walking controller's pieces: footstep plan geometry, LIPM/DCM plan, swing, leg IK, base estimator."""
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from aihgm.body.valkyrie_table import NOMINAL_POSE
+from aihgm.components.locomotion import com_plan as cp
+from aihgm.components.locomotion.footsteps import Foothold, StepLimits, plan_footsteps, rot, wrap
+from aihgm.components.locomotion.leg_ik import SIDES, LegIK, RobotKinematics, yaw_matrix
+from aihgm.components.locomotion.swing import SwingFoot, lift_height, quintic
+from aihgm.body import JOINT_NAMES
+
+LIM = StepLimits()
+START = (Foothold("left", 0.0, 0.13, 0.0), Foothold("right", 0.0, -0.13, 0.0))
+
+
+def _check_plan(steps, start, target, heading=None):
+    feet = {"left": start[0], "right": start[1]}
+    for step in steps:
+        stance = feet["right" if step.side == "left" else "left"]
+        rel = rot(stance.yaw).T @ (step.xy - stance.xy)
+        sgn = 1.0 if step.side == "left" else -1.0
+        assert sgn * rel[1] >= 0.18, "feet cross or come too close (turning shortens the offset seen from the stance foot)"
+        assert sgn * rel[1] <= LIM.width + 2 * LIM.max_lateral + 1e-9
+        slack = LIM.width * np.sin(LIM.max_turn_out)  # a turned foot sits ahead/behind by its offset
+        assert -LIM.max_backward - slack <= rel[0] <= LIM.max_forward + slack
+        turn = wrap(step.yaw - stance.yaw)
+        assert abs(turn) <= max(LIM.max_turn_out, LIM.max_turn_in) + 1e-9
+        feet[step.side] = step
+    a, b = steps[-1], steps[-2]
+    mid = (a.xy + b.xy) / 2
+    assert np.hypot(*(mid - target)) < 2 * LIM.arrive_distance
+    assert abs(wrap(a.yaw - b.yaw)) < 1e-6 + LIM.arrive_heading * 2  # side by side at the end
+    if heading is not None:
+        assert abs(wrap(a.yaw - heading)) < 2 * LIM.arrive_heading
+    return steps
+
+
+@pytest.mark.parametrize("target,heading", [((2.0, 0.0), None), ((0.0, 2.0), None), ((-1.5, -1.0), None),
+                                            ((1.0, 0.5), np.pi / 2), ((0.3, 0.0), None)])
+def test_footstep_plan_reaches_target_without_crossing(target, heading):
+    steps = plan_footsteps(*START, np.array(target), heading)
+    _check_plan(steps, START, np.array(target), heading)
+
+
+def test_footstep_plan_straight_uses_long_steps():
+    steps = plan_footsteps(*START, np.array([3.0, 0.0]))
+    adv = [steps[i + 1].x - steps[i].x for i in range(len(steps) - 3)]
+    assert np.median(adv) == pytest.approx(LIM.max_forward, abs=1e-6)
+    assert steps[0].side == "right"  # straight ahead: right foot first
+
+
+def test_lipm_step_matches_numerical_integration():
+    w, c0, v0, z0, zr = 3.1, np.array([0.05, -0.02]), np.array([0.3, 0.1]), np.array([0.1, 0.0]), np.array([0.2, -0.1])
+
+    def f(t, s):
+        z = z0 + zr * t
+        return np.concatenate([s[2:], w**2 * (s[:2] - z)])
+
+    ref = solve_ivp(f, (0, 0.4), np.concatenate([c0, v0]), rtol=1e-10, atol=1e-12).y[:, -1]
+    c, v = cp.lipm_step(c0, v0, z0, w, 0.4, zr)
+    np.testing.assert_allclose(np.concatenate([c, v]), ref, atol=1e-7)
+
+
+def test_dcm_prediction_agrees_with_lipm():
+    w, c0, v0, z = 3.0, np.array([0.0, 0.1]), np.array([0.4, -0.2]), np.array([0.05, 0.12])
+    c, v = cp.lipm_step(c0, v0, z, w, 0.3)
+    np.testing.assert_allclose(cp.dcm(c, v, w), cp.dcm_at(cp.dcm(c0, v0, w), z, w, 0.3), atol=1e-12)
+
+
+def test_capture_steps_give_a_periodic_gait():
+    """Stepping at u = ξ(T) − b from the consistent start reproduces step length L and width W exactly."""
+    w, T, L, W = 3.1, 0.55, 0.3, 0.26
+    u = np.array([0.0, W / 2])  # left stance
+    b_next = cp.dcm_offset(L, W, w, T, side_sign=-1.0)  # next stance: right
+    xi = cp.dcm_start_of_step(u, u + np.array([L, -W]), b_next, w, T)
+    side = -1.0
+    for _ in range(6):
+        b = cp.dcm_offset(L, W, w, T, side_sign=side)
+        u_next = cp.capture_footstep(xi, u, w, T, b)
+        np.testing.assert_allclose(u_next - u, [L, side * W], atol=1e-9)
+        xi = cp.dcm_at(xi, u, w, T)
+        u, side = u_next, -side
+
+
+def test_clip_to_polygon():
+    square = cp.convex_hull(np.array([[0, 0], [1, 0], [1, 1], [0, 1], [0.5, 0.5]]))
+    assert len(square) == 4
+    np.testing.assert_allclose(cp.clip_to_polygon(np.array([0.3, 0.4]), square), [0.3, 0.4])
+    np.testing.assert_allclose(cp.clip_to_polygon(np.array([2.0, 0.5]), square), [1.0, 0.5])
+    np.testing.assert_allclose(cp.clip_to_polygon(np.array([-1.0, -1.0]), square), [0.0, 0.0])
+
+
+def test_quintic_and_swing_end_conditions():
+    p, v, a = quintic([0, 0], [0.5, 0], [0, 0], [0.3, 0.1], 0.5, 0.5)
+    np.testing.assert_allclose(p, [0.3, 0.1], atol=1e-12)
+    np.testing.assert_allclose(v, 0, atol=1e-10)
+    np.testing.assert_allclose(a, 0, atol=1e-8)
+    assert lift_height(0.5, 0.08)[0] == pytest.approx(0.08)
+    sw = SwingFoot((0, 0, 0), 0.0, -0.01, 0.5, 0.08)
+    poses = []
+    for k in range(13):
+        target = (0.3 + (0.05 if k > 5 else 0.0), -0.02, 0.2)  # re-targeted mid-swing
+        poses.append(sw.advance(target, 0.04))
+    np.testing.assert_allclose(poses[-1][[0, 1, 3]], [0.35, -0.02, 0.2], atol=1e-9)
+    assert max(p[2] for p in poses) > 0.06 and poses[-1][2] == pytest.approx(-0.01)
+
+
+@pytest.fixture(scope="module")
+def kin():
+    return RobotKinematics(JOINT_NAMES)
+
+
+def test_leg_ik_round_trip_and_limits(kin):
+    rng = np.random.default_rng(0)
+    ik = LegIK(kin, iterations=25)
+    q_nom = np.array([NOMINAL_POSE[n] for n in JOINT_NAMES])
+    pelvis, R = np.array([0.0, 0.0, 1.05]), np.eye(3)
+    for _ in range(5):
+        q_true = q_nom.copy()
+        for s in SIDES:
+            idx = np.array([JOINT_NAMES.index(s + j) for j in ("HipYaw", "HipRoll", "HipPitch", "KneePitch", "AnklePitch", "AnkleRoll")])
+            q_true[idx] += rng.uniform(-0.15, 0.15, 6)
+        full = kin.configuration(pelvis, R, q_true, out=kin.q.copy())
+        soles = ik.sole_poses(full)
+        ik.seed(q_nom)
+        q = ik.solve(pelvis, R, soles, q_nom)
+        got = ik.sole_poses()
+        for s in SIDES:
+            np.testing.assert_allclose(got[s][0], soles[s][0], atol=1e-5)
+            np.testing.assert_allclose(got[s][1], soles[s][1], atol=1e-5)
+        full_q = kin.configuration(pelvis, R, q, out=kin.q.copy())
+        assert np.all(full_q[7:] >= kin.lower[7:] - 1e-12) and np.all(full_q[7:] <= kin.upper[7:] + 1e-12)
+
+
+def test_leg_ik_clips_unreachable_targets_to_limits(kin):
+    ik = LegIK(kin, iterations=20)
+    q_nom = np.array([NOMINAL_POSE[n] for n in JOINT_NAMES])
+    ik.seed(q_nom)
+    far = {"left": (np.array([0.0, 0.1, -0.5]), yaw_matrix(0.0)), "right": (np.array([0.0, -0.1, 0.0]), yaw_matrix(0.0))}
+    q = ik.solve(np.array([0.0, 0.0, 1.05]), np.eye(3), far, q_nom)
+    full = kin.configuration(np.zeros(3), np.eye(3), q, out=kin.q.copy())
+    assert np.all(full[7:] >= kin.lower[7:] - 1e-12) and np.all(full[7:] <= kin.upper[7:] + 1e-12)
+    assert np.all(np.isfinite(q))
+
+
+def test_estimator_tracks_ground_truth_while_standing():
+    from aihgm.components.impedance import default_gains, impedance_torque
+    from aihgm.components.locomotion.estimator import BaseEstimator
+    from aihgm.sim.simulator import Simulator
+    from aihgm.worlds import build_world
+
+    sim = Simulator(build_world("flat", ["push=20,from=back,at=0.3"]), seed=0, encoder_noise=1e-3)
+    kin = RobotKinematics(sim.joints)
+    est = BaseEstimator(kin)
+    gains = default_gains(sim.joints)
+    q_set = np.array([NOMINAL_POSE[n] for n in sim.joints])
+    est.initialise(sim.sense(), (0.0, 0.0))
+    errors, verrors = [], []
+    prev = sim.data.subtree_com[1].copy()
+    for k in range(500):
+        prop = sim.sense()
+        if k % 20 == 0:
+            st = est.update(prop)
+            com = sim.data.subtree_com[1].copy()
+            errors.append(np.linalg.norm(st.pelvis - sim.pelvis_position()))
+            errors.append(np.linalg.norm(st.com - com))
+        sim.step(impedance_torque(q_set, prop.q, prop.dq, gains.kp, gains.kd, sim.effort))
+    assert max(errors) < 0.01

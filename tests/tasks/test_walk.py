@@ -1,0 +1,37 @@
+"""A short walking run through the task module: it steps forward, its estimate follows the truth, and it reports."""
+
+import numpy as np
+
+from aihgm.tasks import walk
+
+
+def test_short_walk_steps_forward_and_reports(tmp_path):
+    summary = walk.run(seed=0, duration=3.0, out_dir=str(tmp_path), extra={"target": "1.5,0"})
+    assert not summary["fell"]
+    assert summary["steps"] >= 3
+    assert summary["final_pelvis"][0] > 0.15  # moved toward the target
+    for key in ("success", "time_to_target_s", "mean_speed_m_s", "final_error_m", "real_time_factor"):
+        assert key in summary
+    assert (tmp_path / "com_and_hip_pitch.png").exists() and (tmp_path / "summary.json").exists()
+
+
+def test_walker_estimate_follows_ground_truth_and_torques_stay_in_limits():
+    run = walk.WalkRun(seed=1)
+    run.walker.set_target(1.5, 0.0)
+    err = []
+    for _ in range(1000):  # 2 s
+        run.step()
+        if run.k % 20 == 1:
+            err.append(np.linalg.norm(run.walker.state.pelvis[:2] - run.sim.pelvis_position()[:2]))
+            prop = run.sim.sense()
+            assert np.all(np.abs(run.cmd.torque(prop.q, prop.dq, 0.002, run.sim.effort)) <= run.sim.effort)
+    assert max(err) < 0.03
+
+
+def test_target_parsing():
+    assert walk.parse_target("1,-2") == (1.0, -2.0)
+    assert walk.parse_target(None) == walk.DEFAULT_TARGET
+    import pytest
+
+    with pytest.raises(ValueError):
+        walk.parse_target("1;2")
