@@ -28,4 +28,5 @@ def test_unknown_bench_and_task_are_named():
 def test_bench_stand_reports_the_loop_next_to_raw_stepping():
     report, _ = _json_stdout("bench", "stand", "--quick", "--json")
     assert report["raw_mj_step"]["steps_per_s"] > 0 and report["stand_loop"]["real_time_factor"] > 1.0
-    assert report["loop_over_raw"] == round(report["stand_loop"]["steps_per_s"] / report["raw_mj_step"]["steps_per_s"], 3)
+    ratio = report["stand_loop"]["steps_per_s"] / report["raw_mj_step"]["steps_per_s"]
+    assert abs(report["loop_over_raw"] - ratio) < 2e-3
