@@ -58,9 +58,9 @@ def dcm_offset(step_length: float, step_width: float, w: float, step_time: float
                lateral_shift: float = 0.0) -> np.ndarray:
     """Nominal DCM offset b (in the frame of the next foothold) of a periodic gait.
 
-    ``side_sign`` is +1 when the next stance foot is the left one (the DCM then ends right of it: b_y < 0 there is
-    wrong — with the left foot next, the DCM passes on its inner side, i.e. b_y = −W/(e^{ωT}+1)). ``step_width``
-    is the lateral distance between the footholds; ``lateral_shift`` a net sideways advance per step.
+    ``side_sign`` is +1 when the next stance foot is the left one: the DCM then ends on its inner (right) side,
+    b_y = −W/(e^{ωT}+1). ``step_width`` is the lateral distance between the footholds; ``lateral_shift`` a net
+    sideways advance per step.
     """
     e = np.exp(w * step_time)
     bx = step_length / (e - 1.0)

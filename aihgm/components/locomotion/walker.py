@@ -48,7 +48,7 @@ class WalkParams:
     reach_forward: tuple = (-0.30, 0.55)  # step adjustment bounds in the stance foot's frame (m)
     reach_lateral: tuple = (0.18, 0.50)
     pelvis_drop: float = 0.0  # m, lower the pelvis below the nominal stance for more knee travel
-    tilt_gain: float = 0.3  # IMU feedback on the pelvis attitude (fraction of the error per tick, integrated)
+    tilt_gain: float = 0.0  # IMU feedback on the pelvis attitude (fraction of the error per tick, integrated)
     gravity_ff: bool = True
     ankle_gain: float = 0.0  # ZMP shift per m of DCM error in single support
     zmp_margin: float = 0.02
@@ -218,8 +218,6 @@ class WalkingController:
             self.xi_goal = self._midpoint()
             if self._wants_to_walk() and self.t_phase > 0.2:
                 self._begin_walking()
-            elif not cp.clip_to_polygon(xi, self._support_polygon(SIDES)) is xi and self.target is not None:
-                pass
         elif self.mode == "start":
             done = np.linalg.norm(cp.dcm(self.c, self.v, self.w) - self.xi_goal) < 0.02 and self.t_phase > 0.3
             if done or self.t_phase >= p.start_time_max:
@@ -331,11 +329,11 @@ class WalkingController:
             ground = np.mean([self.feet[s][0][2] for s in SIDES])
             yaw = self._mean_yaw()
         self.z_ref += 0.3 * (ground + self.pelvis_height - self.z_ref)
-        # attitude feedback: integrate the measured tilt into the commanded pelvis attitude
+        # attitude feedback (integrating the IMU tilt into the commanded attitude) is off by default: tilt_gain 0
         R = st.R
         roll = np.arctan2(R[2, 1], R[2, 2])
         pitch = -np.arcsin(np.clip(R[2, 0], -1, 1))
-        self.tilt_correction += p.tilt_gain * (np.array([0.0 - roll, 0.0 - pitch]) * 0.0)
+        self.tilt_correction = np.clip(self.tilt_correction - p.tilt_gain * np.array([roll, pitch]), -0.1, 0.1)
         R_pelvis = rpy_matrix(self.tilt_correction[0], self.tilt_correction[1], yaw)
         pelvis = np.array([self.c[0] - self.com_offset[0], self.c[1] - self.com_offset[1], self.z_ref])
         q_prev = self.q_set
