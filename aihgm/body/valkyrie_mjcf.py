@@ -63,6 +63,8 @@ def _add_geometry(bodies: dict) -> None:
     """Primitive shapes per link (positions in the link frame)."""
     _box(bodies["pelvis"], "pelvis_box", (0.2, 0.3, 0.16), (-0.01, 0.0, -0.05))
     _box(bodies["torso"], "torso_box", (0.28, 0.36, 0.44), (-0.08, 0.0, 0.2), rgba=(0.9, 0.9, 0.92, 1.0))
+    head_in_neck = np.sum([f.origin for f in table.FIXED if f.name in ("neckYawLink", "upperNeckPitchLink", "head")], axis=0)
+    _capsule(bodies["lowerNeckPitchLink"], "neck", (0, 0, 0), tuple(head_in_neck), 0.045, rgba=(0.3, 0.3, 0.33, 1.0))
     _box(bodies["head"], "head_box", (0.131, 0.12, 0.059), (-0.050, 0.0, -0.002), rgba=(0.2, 0.2, 0.22, 1.0))
     _box(bodies["head"], "head_top_box", (0.047, 0.12, 0.118), (-0.093, 0.0, 0.087), rgba=(0.2, 0.2, 0.22, 1.0))
     for side, sign in (("left", 1.0), ("right", -1.0)):

@@ -130,6 +130,7 @@
             </body>
             <body name="lowerNeckPitchLink" pos="0.0204 0 0.3385">
               <inertial pos="-0.02 0 0.04" quat="0.77691 -0.0790784 -0.272933 0.561842" mass="1.05" diaginertia="0.0019107 0.00185249 0.000391906"/>
+              <geom name="neck" size="0.045 0.140356" pos="0.03585 0 0.1357" quat="0.128784 0 -0.991673 0" type="capsule" contype="2" rgba="0.3 0.3 0.33 1" mass="0"/>
               <body name="neckYawLink" pos="-0.0519 0 0">
                 <inertial pos="-0.03 -0.01 0.15" quat="0.173513 0.706848 0.579524 0.366623" mass="1.4" diaginertia="0.00299129 0.00276866 0.00127806"/>
                 <body name="upperNeckPitchLink" pos="-0.06 0 0.196">
