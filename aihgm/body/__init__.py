@@ -43,8 +43,11 @@ def describe(name: str = "valkyrie") -> dict:
         data.joint(joint).qpos[0] = angle
     mujoco.mj_kinematics(model, data)
     low, high = geometry_extent_z(model, data)
-    joints = [{"name": j.name, "lower": j.lower, "upper": j.upper, "effort": float(j.effort), "velocity": j.velocity}
-              for j in table.JOINTS]
+    joints = []
+    for j in table.JOINTS:
+        joint = model.joint(j.name)
+        joints.append({"name": j.name, "lower": float(joint.range[0]), "upper": float(joint.range[1]),
+                       "effort": float(model.actuator(j.name).ctrlrange[1]), "velocity": float(model.jnt_user[joint.id, 0])})
     sensors = [{"name": model.sensor(i).name, "type": mujoco.mjtSensor(model.sensor_type[i]).name.removeprefix("mjSENS_").lower(),
                 "dim": int(model.sensor_dim[i])} for i in range(model.nsensor)]
     return {

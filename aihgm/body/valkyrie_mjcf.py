@@ -6,7 +6,8 @@ it and a test fails when the committed file drifts from what this module writes.
 Modelling choices (no meshes): a box for the pelvis and the torso, capsules along each limb segment, the foot and
 sole boxes of the original, a sphere at each palm point. Inertial properties come from the table, never from the
 geometry. Self-collision is off (``contype``/``conaffinity`` bits); the robot collides with the world. Every
-joint is driven by a torque motor clipped at its effort limit; joints carry the paper's viscous damping (0.1
+joint is driven by a torque motor clipped at its effort limit, and carries its velocity limit as joint user datum
+0 (the simulator's drives deliver no torque that would speed a joint up beyond it); joints carry the paper's viscous damping (0.1
 N·m·s/rad) and a reflected rotor inertia (``armature``) standing in for the series-elastic drive.
 """
 
@@ -116,6 +117,7 @@ def valkyrie_spec() -> mujoco.MjSpec:
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.compiler.degree = False
     spec.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_AUTO
+    spec.nuser_jnt = 1  # joint user datum 0: the velocity limit (rad/s), enforced by the simulator's drives
 
     pelvis = spec.worldbody.add_body(name="pelvis", pos=[0.0, 0.0, SPAWN_HEIGHT])
     pelvis.add_freejoint(name="floating_base")
@@ -128,6 +130,7 @@ def valkyrie_spec() -> mujoco.MjSpec:
                                 range=[joint.lower, joint.upper], armature=ARMATURE)
         hinge.limited = mujoco.mjtLimited.mjLIMITED_TRUE
         hinge.damping = np.array([table.JOINT_DAMPING, 0.0, 0.0])
+        hinge.userdata = [joint.velocity]
         bodies[joint.child] = child
     for frame in table.FIXED:
         body = bodies[frame.parent].add_body(name=frame.name, pos=list(frame.origin))

@@ -48,6 +48,8 @@ class Simulator:
         self._qvel = np.array([self.model.joint(n).dofadr[0] for n in self.joints])
         self._actuator = np.array([self.model.actuator(n).id for n in self.joints])
         self.effort = self.model.actuator_ctrlrange[self._actuator, 1].copy()
+        joint_ids = [self.model.joint(n).id for n in self.joints]
+        self.velocity_limit = self.model.jnt_user[joint_ids, 0].copy() if self.model.nuser_jnt else np.full(len(joint_ids), np.inf)
         self._pelvis = self.model.body("pelvis").id
         self._base_qpos = self.model.joint("floating_base").qposadr[0]
         self._sensor = {self.model.sensor(i).name: slice(self.model.sensor_adr[i], self.model.sensor_adr[i] + self.model.sensor_dim[i])
@@ -106,13 +108,20 @@ class Simulator:
 
     # -- acting -------------------------------------------------------------------------------------------------
     def step(self, torque: np.ndarray) -> None:
-        """Apply joint torques (``self.joints`` order, clipped at the effort limits) for one 2 ms step."""
+        """Apply joint torques (``self.joints`` order) for one 2 ms step.
+
+        The drives clip each torque at the effort limit and, at or beyond the joint's velocity limit, deliver no
+        torque that would speed the joint up further (the motor's torque-speed limit).
+        """
         torque = np.asarray(torque, dtype=float)
         if torque.shape != (len(self.joints),):
             raise ValueError(f"torque must have shape ({len(self.joints)},) for joints {self.joints}, got {torque.shape}")
         if not np.all(np.isfinite(torque)):
             raise ValueError("torque contains NaN or inf")
-        self.data.ctrl[self._actuator] = np.clip(torque, -self.effort, self.effort)
+        torque = np.clip(torque, -self.effort, self.effort)
+        speed = self.data.qvel[self._qvel]
+        torque[(np.abs(speed) >= self.velocity_limit) & (torque * speed > 0)] = 0.0
+        self.data.ctrl[self._actuator] = torque
         for mechanism in self.world.mechanisms:
             mechanism.update(self.model, self.data)
         mujoco.mj_step(self.model, self.data)

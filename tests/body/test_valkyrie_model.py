@@ -92,3 +92,21 @@ def test_model_show_json_is_one_object():
 def test_unknown_robot_is_a_clear_error():
     with pytest.raises(ValueError, match="unknown robot 'atlas'"):
         describe("atlas")
+
+
+def test_velocity_limits_live_in_the_model_and_bind_the_drives():
+    from aihgm.sim.simulator import Simulator
+    from aihgm.worlds import build_world
+
+    sim = Simulator(build_world("flat"))
+    np.testing.assert_allclose(sim.velocity_limit, [j.velocity for j in table.JOINTS])
+    elbow = sim.joints.index("rightElbowPitch")
+    sim.data.qvel[sim._qvel[elbow]] = 12.0  # beyond its 11.5 rad/s
+    torque = np.zeros(len(sim.joints))
+    torque[elbow] = 50.0
+    sim.step(torque)
+    assert sim.data.ctrl[sim._actuator[elbow]] == 0.0  # cannot speed it up further
+    sim.data.qvel[sim._qvel[elbow]] = 12.0
+    torque[elbow] = -50.0
+    sim.step(torque)
+    assert sim.data.ctrl[sim._actuator[elbow]] == -50.0  # braking is allowed
