@@ -52,7 +52,10 @@ def run(seed: int = 0, duration: float | None = None, perturbations=(), out_dir=
     if extra.get("frame", "pelvis") == "world":
         given = {side: None if t is None else _pelvis_frame(sim, t) for side, t in given.items()}
     targets = {side: DEFAULT_TARGETS[side] if t is None else t for side, t in given.items()}  # defaults: pelvis frame
-    episode = Episode("reach", sim, seed, 5.0 if duration is None else duration, out_dir, video)
+    duration = 5.0 if duration is None else duration
+    if duration <= SETTLE_S + 0.2:
+        raise ValueError(f"reach: --duration must exceed {SETTLE_S + 0.2} s (the robot first stands {SETTLE_S} s), got {duration}")
+    episode = Episode("reach", sim, seed, duration, out_dir, video)
     joint_level = JointLevel(sim.joints, sim.effort)
     gravity = GravityCompensation(sim.joints)
     reacher = ArmReacher(planner=planner)
@@ -75,6 +78,8 @@ def run(seed: int = 0, duration: float | None = None, perturbations=(), out_dir=
         sim.step(joint_level.step(q_measured, dq_measured, q_set, feedforward))
         if not episode.after_step():
             break
+    if len(times) < 2:  # fell before the reach began
+        return episode.summary(success=False, planner=planner)
     times, hands, joints_log = np.array(times), np.array(hands), np.array(joints_log)
     goal = np.concatenate([np.asarray(targets[s], float) for s in SIDES])
     errors = np.stack([np.linalg.norm(hands[:, :3] - goal[:3], axis=1), np.linalg.norm(hands[:, 3:] - goal[3:], axis=1)], axis=1)
