@@ -21,6 +21,7 @@ Every precision, table, component and message is a *named part* addressable by a
     "<level>/A/<m>"  "<level>/B/<f>"  "<level>/C/<m>"  "<level>/D/<f>"  "<level>/policy/<a>/probs"
     "<level>/component/<action>"   "<level>/period"
     "<upper>-><lower>" (descending)  "<lower>-><upper>" and "<lower>-><upper>/precision" (ascending)
+    "<link>/gain"  "<link>/noise"  "<lower>-><upper>/prediction[/precision]"   (the message under inversion)
 
 :meth:`HierarchicalModel.replace` returns a new model with one part changed: the basis of lesions.
 """
@@ -249,7 +250,12 @@ class HierarchicalModel:
         cond = link.conditional.bind({"states": tuple(src.factors)})
         cond.check(f"link '{link.name}', modality '{link.modality}' of level '{tgt.name}'",
                    tgt.modalities[link.modality], dict(src.factors))
-        return dataclasses.replace(link, conditional=cond)
+        pred = link.prediction
+        if pred is not None:
+            pred = pred.bind({"states": tuple(tgt.factors)})
+            pred.check(f"link '{link.name}', prediction of modality '{link.modality}' by level '{tgt.name}'",
+                       tgt.modalities[link.modality], dict(tgt.factors))
+        return dataclasses.replace(link, conditional=cond, prediction=pred)
 
     # -- named parts -----------------------------------------------------------------------------------------
     def _part_entries(self) -> Iterator[tuple[str, Callable[[], Any], Callable[[Any], "HierarchicalModel"]]]:
@@ -299,9 +305,27 @@ class HierarchicalModel:
                     )
                 return HierarchicalModel(self.levels, links)
 
+            def set_field(value, j=j, field=None, attr=None):
+                links = list(self.links)
+                if attr is None:
+                    links[j] = dataclasses.replace(links[j], **{field: value})
+                else:
+                    inner = dataclasses.replace(getattr(links[j], field), **{attr: value})
+                    links[j] = dataclasses.replace(links[j], **{field: inner})
+                return HierarchicalModel(self.levels, links)
+
             yield link.name, (lambda k=link: k), set_link
             if isinstance(link, Ascending) and link.precision is not None:
                 yield f"{link.name}/precision", (lambda k=link: k.precision), (lambda v, s=set_link: s(v, "precision"))
+            for field in ("gain", "noise"):
+                yield (f"{link.name}/{field}", (lambda k=link, f=field: getattr(k, f)),
+                       (lambda v, s=set_field, f=field: s(v, field=f)))
+            if isinstance(link, Ascending) and link.prediction is not None:
+                yield (f"{link.name}/prediction", (lambda k=link: k.prediction),
+                       (lambda v, s=set_field: s(v, field="prediction")))
+                if getattr(link.prediction, "precision", None) is not None:
+                    yield (f"{link.name}/prediction/precision", (lambda k=link: k.prediction.precision),
+                           (lambda v, s=set_field: s(v, field="prediction", attr="precision")))
 
     def parts(self) -> dict[str, Any]:
         """Every named part of the model, by path."""

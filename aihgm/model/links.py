@@ -8,6 +8,20 @@
   n+1: o^{n+1}_k ~ p(o | s^n_{k * period_{n+1}}), a conditional over the lower level's states at the tick both
   levels share (after the lower level's update). The target level must list the modality in ``sees``.
   Its path is ``"<lower>-><upper>"``; its precision ``"<lower>-><upper>/precision"``.
+
+Under inversion (:mod:`aihgm.messages.hierarchy`) a link is a *message*. Three fields describe the message and
+leave the joint density untouched (they are what :mod:`aihgm.lesions` changes):
+
+- ``gain`` (default 1): a Gaussian message's precision is multiplied by it and a categorical message is tempered
+  (its log probabilities are multiplied by it); ``gain = 0`` cuts the message (it carries no information);
+- ``noise`` and ``noise_seed``: Gaussian noise of standard deviation ``noise`` added to the message at every tick
+  (to its log probabilities for a categorical one), from a key derived from ``noise_seed`` and the tick;
+- ``prediction`` (ascending only, optional): the upper level's prediction of the summary,
+  p(o^{n+1}_m | s^{n+1}) -- a conditional over the *upper* level's states (e.g. the set point each value of a
+  discrete context predicts, the eta_c of SPM's hybrid models; Friston, Parr & de Vries 2017). Through it the
+  ascending message is evidence for the upper level's states; its path is ``"<lower>-><upper>/prediction"`` and
+  its precision ``"<lower>-><upper>/prediction/precision"``. Without it the summary is only an observation
+  that the upper level's transitions may read (the o^{n+1}_{k-1} in their scope).
 """
 
 from __future__ import annotations
@@ -33,6 +47,9 @@ class Descending:
     fn: Callable[[dict], dict] | None = None
     outputs: Sequence[Categorical | Continuous] | None = None
     name: str | None = None
+    gain: float = 1.0
+    noise: float = 0.0
+    noise_seed: int = 0
 
     def __post_init__(self) -> None:
         if self.name is None:
@@ -55,11 +72,17 @@ class Ascending:
     modality: str
     conditional: Any
     name: str | None = None
+    prediction: Any = None
+    gain: float = 1.0
+    noise: float = 0.0
+    noise_seed: int = 0
 
     def __post_init__(self) -> None:
         if self.name is None:
             object.__setattr__(self, "name", f"{self.source}->{self.target}")
         object.__setattr__(self, "conditional", as_conditional(self.conditional, f"link '{self.name}'"))
+        if self.prediction is not None:
+            object.__setattr__(self, "prediction", as_conditional(self.prediction, f"link '{self.name}', prediction"))
 
     @property
     def precision(self) -> Any:

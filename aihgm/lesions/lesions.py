@@ -1,0 +1,145 @@
+"""The lesion functions and the :class:`Lesion` record (see :mod:`aihgm.lesions`)."""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Iterable
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from aihgm.model.conditionals import Table
+from aihgm.model.links import Ascending, Descending
+
+_TABLE_LETTERS = ("/A/", "/B/", "/D/")
+
+
+def _link(model, path):
+    for link in model.links:
+        if link.name == path:
+            return link
+    return None
+
+
+def _is_table_path(model, path):
+    return any(s in path for s in _TABLE_LETTERS) or path.endswith("/probs")
+
+
+def _is_component_path(path):
+    return "/component/" in path
+
+
+class ScaledComponent:
+    """A component whose output is multiplied by ``factor`` (``factor = 0``: the component is cut)."""
+
+    def __init__(self, component, factor):
+        self.component, self.factor = component, factor
+
+    def __call__(self, belief, context):
+        return self.factor * jnp.asarray(self.component(belief, context))
+
+    def __repr__(self):
+        return f"ScaledComponent({self.component!r}, {self.factor})"
+
+
+def _temper(probs, factor):
+    """Normalised probs ** factor over axis 0 (a categorical precision); factor 0 gives uniform columns."""
+    logp = np.log(np.clip(np.asarray(probs, dtype=np.float64), 1e-16, None))
+    x = factor * logp
+    x = x - x.max(axis=0, keepdims=True)
+    p = np.exp(x)
+    return (p / p.sum(axis=0, keepdims=True)).astype(np.asarray(probs).dtype)
+
+
+def scale(model, path: str, factor: float):
+    """Multiply the part at ``path`` by ``factor`` (tables are tempered, messages change gain; see module)."""
+    link = _link(model, path)
+    if link is not None:
+        return model.replace(f"{path}/gain", float(link.gain) * float(factor))
+    value = model.get(path)
+    if _is_component_path(path):
+        return model.replace(path, ScaledComponent(value, factor))
+    if _is_table_path(model, path):
+        return model.replace(path, _temper(value, factor))
+    return model.replace(path, np.asarray(value) * factor if not isinstance(value, jax.Array) else value * factor)
+
+
+def cut(model, path: str):
+    """The message at ``path`` carries no information (gain 0); a component at ``path`` outputs zeros."""
+    if _link(model, path) is not None:
+        return model.replace(f"{path}/gain", 0.0)
+    if _is_component_path(path):
+        return model.replace(path, ScaledComponent(model.get(path), 0.0))
+    raise ValueError(f"cut: {path!r} is neither a message (link) nor a component; scale a precision instead")
+
+
+def noise(model, path: str, std: float, key: jax.Array):
+    """Noise of standard deviation ``std``: on a message every tick, or once on a numeric part (see module)."""
+    link = _link(model, path)
+    if link is not None:
+        seed = int(jax.random.randint(key, (), 0, 2**31 - 1))
+        return model.replace(path, dataclasses.replace(link, noise=float(std), noise_seed=seed))
+    value = model.get(path)
+    if _is_component_path(path) or callable(value):
+        raise ValueError(f"noise: {path!r} is a component; wrap it yourself and use replace")
+    arr = np.asarray(value, dtype=np.float64)
+    eps = np.asarray(jax.random.normal(key, arr.shape), dtype=np.float64)
+    if _is_table_path(model, path):
+        logits = np.log(np.clip(arr, 1e-16, None)) + std * eps
+        p = np.exp(logits - logits.max(axis=0, keepdims=True))
+        out = p / p.sum(axis=0, keepdims=True)
+    elif "precision" in path:
+        out = arr * np.exp(std * eps)  # stays positive
+    else:
+        out = arr + std * eps
+    return model.replace(path, out.astype(np.asarray(value).dtype if np.asarray(value).dtype.kind == "f" else np.float32))
+
+
+def replace(model, path: str, value: Any):
+    """The part at ``path`` replaced by ``value`` (a component, a table, a precision, a link)."""
+    return model.replace(path, value)
+
+
+@dataclasses.dataclass(frozen=True)
+class Lesion:
+    """A loggable lesion: ``Lesion("no proprioception", "joint/precision/encoders", "scale", 0.01)(model)``.
+
+    ``kind`` is ``"scale"``, ``"cut"``, ``"noise"`` (``value`` = std; ``key`` a PRNG key or an int seed) or
+    ``"replace"``.
+    """
+
+    name: str
+    path: str
+    kind: str
+    value: Any = None
+    key: Any = 0
+
+    def __post_init__(self):
+        if self.kind not in ("scale", "cut", "noise", "replace"):
+            raise ValueError(f"Lesion kind must be scale, cut, noise or replace, not {self.kind!r}")
+
+    def __call__(self, model):
+        if self.kind == "scale":
+            return scale(model, self.path, self.value)
+        if self.kind == "cut":
+            return cut(model, self.path)
+        if self.kind == "noise":
+            key = jax.random.PRNGKey(self.key) if isinstance(self.key, int) else self.key
+            return noise(model, self.path, self.value, key)
+        return replace(model, self.path, self.value)
+
+    def as_dict(self) -> dict:
+        """A JSON-friendly description (the value as text when it is not a number)."""
+        v = self.value
+        if not isinstance(v, (int, float, type(None))):
+            v = repr(v)
+        return {"name": self.name, "path": self.path, "kind": self.kind, "value": v}
+
+
+def apply(model, lesions: Iterable[Lesion]):
+    """Apply lesions in order (an empty list returns the model itself)."""
+    for lesion in lesions:
+        model = lesion(model)
+    return model
