@@ -1,58 +1,56 @@
-"""The walking controller of the stability level (25 Hz): target → footsteps → DCM → swing → leg IK → set points.
+"""The walking controller of the stability level (25 Hz): target → footsteps → ZMP preview → whole-body IK → set points.
 
 Each tick it
-1. estimates the base state (IMU + leg kinematics + foot loads, :mod:`.estimator`);
-2. advances a reference LIPM whose state is pulled toward the estimate (``sync``), with the ZMP on the stance
-   foot in single support and, in double support, z = ξ + k(ξ − ξ_goal) clipped to the support polygon;
-3. in single support re-places the swing foot where it captures the predicted DCM (u = ξ(T) − b, :mod:`.com_plan`),
-   the nominal step coming from the footstep planner (:mod:`.footsteps`), and bends the swing trajectory to it;
-4. solves the legs' IK for the pelvis (placed so the CoM lands on the reference) and both soles (:mod:`.leg_ik`);
+1. estimates the base state from proprioception (IMU + leg kinematics + foot loads, :mod:`.estimator`);
+2. (re)plans footsteps toward the target (:mod:`.footsteps`) at every touchdown and lays them on a timeline
+   (:mod:`.gait`) whose ZMP reference is piecewise linear (held on the stance foot, moving in double support);
+3. advances the cart-table ZMP preview controller (:mod:`.preview`) four 10 ms samples, giving the CoM reference;
+   a DCM feedback term (estimate vs reference) shifts the commanded CoM, and the capture-point error moves the next
+   foothold (clipped);
+4. solves the whole-body IK (:mod:`.wbik`): the *real* multi-body CoM on the reference, both soles on their
+   footholds or swing trajectory, the pelvis upright at its height with the gait's yaw;
 5. returns joint set points for the end of the tick, their rate (the joint level ramps between ticks) and
-   gravity-compensating feedforward torques (Pinocchio, with the weight shared as the ZMP dictates).
+   feedforward torques g(q) − Σ Jᵀf for the planned contact wrenches (the planned ZMP and CoM acceleration).
 
-It sees only the proprioception (pelvis IMU, foot force/torque, joint-state belief) and its target.
+Because the joint impedance is stiff, the real CoM follows the commanded one: what the LIPM mismatch broke in a
+pendulum-driven walker is absorbed by commanding the CoM, not the pelvis. It sees only the proprioception and its
+target.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
 
 from aihgm.body.valkyrie_table import JOINTS, NOMINAL_POSE
 from aihgm.components.impedance import default_gains
-from aihgm.components.locomotion import com_plan as cp
+from aihgm.components.locomotion import gait
 from aihgm.components.locomotion.estimator import BaseEstimator
 from aihgm.components.locomotion.footsteps import Foothold, StepLimits, next_footstep, other, rot, wrap
 from aihgm.components.locomotion.leg_ik import SIDES, LegIK, RobotKinematics, rpy_matrix, yaw_matrix
-from aihgm.components.locomotion.swing import SwingFoot
+from aihgm.components.locomotion.preview import GRAVITY, PreviewController
+from aihgm.components.locomotion.wbik import WholeBodyIK
 
 
 @dataclass(frozen=True)
 class WalkParams:
     period: float = 0.04  # s, the stability level's tick
-    step_time: float = 0.55  # s, single support
-    ds_time: float = 0.10  # s, double support between steps
-    swing_height: float = 0.08  # m
-    touchdown_depth: float = 0.01  # m below the expected ground at the end of the swing
-    sync: float = 0.25  # per tick, pull of the reference LIPM's position toward the estimate
-    sync_velocity: float = 0.25  # ... and of its velocity
-    sync_deadband: float = 0.03  # m of DCM error tolerated without pulling the reference
-    capture_measured: float = 0.5  # weight of the estimated (vs reference) DCM in the step adjustment
-    ds_gain: float = 2.0  # DCM gain in double support
-    freeze_swing: float = 0.85  # fraction of the swing after which the target no longer moves
-    start_time_max: float = 1.2
-    reset_on_phase: bool = True  # re-initialise the reference LIPM from the estimate at lift-off and touch-down
-    limits: StepLimits = field(default_factory=StepLimits)
-    reach_forward: tuple = (-0.30, 0.55)  # step adjustment bounds in the stance foot's frame (m)
-    reach_lateral: tuple = (0.18, 0.50)
-    pelvis_drop: float = 0.0  # m, lower the pelvis below the nominal stance for more knee travel
-    tilt_gain: float = 0.0  # IMU feedback on the pelvis attitude (fraction of the error per tick, integrated)
+    preview_dt: float = 0.01  # s, the preview controller's sample
+    preview_time: float = 1.6  # s
+    timing: gait.Timing = field(default_factory=gait.Timing)
+    limits: StepLimits = field(default_factory=lambda: StepLimits(max_forward=0.30, max_turn_out=0.30))
+    pelvis_drop: float = 0.0  # m below the initial standing height
     gravity_ff: bool = True
-    ankle_gain: float = 0.0  # ZMP shift per m of DCM error in single support
-    zmp_margin: float = 0.02
-    height_scale: float = 1.0  # effective pendulum length / CoM height (the multi-body sways slower than the LIPM)
+    dcm_gain: float = 0.5  # commanded CoM shift per m of DCM error (estimate − reference)
+    step_gain: float = 0.0  # foothold shift per m of DCM error at the step's planning
+    step_adjust_max: float = 0.15  # m
+    ik_iterations: int = 2
+    zmp_inward: float = 0.03  # m, single-support ZMP reference shifted from the sole centre toward the other foot
+    zmp_forward: float = 0.0  # m, ... and forward
+    swing_from_estimate: bool = True  # swing leg IK from the estimated pelvis pose
+    measured_feet: bool = True  # re-anchor the footholds on the estimator's feet at each touchdown
 
 
 @dataclass
@@ -75,6 +73,10 @@ class JointCommand:
         return np.clip(self.kp * (q_d - q_hat) + self.kd * (self.dq - dq_hat) + self.tau, -effort, effort)
 
 
+def _pose(foot) -> np.ndarray:
+    return np.array(foot, float)
+
+
 class WalkingController:
     """Walks the pelvis to ``set_target(x, y, heading)`` and stands there; arms follow ``set_arms``."""
 
@@ -82,12 +84,17 @@ class WalkingController:
                  arm_setpoints: dict | None = None):
         self.joints, self.p = tuple(joints), params
         self.kin = RobotKinematics(self.joints)
-        self.ik = LegIK(self.kin)
+        self.sides = tuple(s for s in SIDES if np.all(self.kin.leg_in_sim[s] >= 0))
+        self.ik = WholeBodyIK(self.kin, iterations=params.ik_iterations)
+        self.leg_ik = LegIK(self.kin)
+        self.leg_ik_q: dict = {}
         self.est = BaseEstimator(self.kin)
         self.start = start
         self.q_nominal = np.array([NOMINAL_POSE[n] for n in self.joints])
         self.q_set = self.q_nominal.copy()
-        self.arms = {}
+        leg_names = {s + j for s in SIDES for j in ("HipYaw", "HipRoll", "HipPitch", "KneePitch", "AnklePitch", "AnkleRoll")}
+        self.fixed_idx = np.array([i for i, n in enumerate(self.joints) if n not in leg_names])
+        self.arms: dict[str, float] = {}
         if arm_setpoints:
             self.set_arms(arm_setpoints)
         gains = default_gains(self.joints)
@@ -98,10 +105,11 @@ class WalkingController:
         self.heading: float | None = None
         self.initialised = False
         self.time = 0.0
-        self.log: list[dict] = []
         self.state = None
         self.steps_taken = 0
-        self.tilt_correction = np.zeros(2)
+        self.steps: list[gait.Step] = []
+        self.c = np.zeros(2)
+        self._planned_target = None
 
     # -- commands from above ---------------------------------------------------------------------------------
     def set_target(self, x: float, y: float, heading: float | None = None) -> None:
@@ -120,44 +128,37 @@ class WalkingController:
         self.feet = {}
         for s in SIDES:
             pos, R = st.soles[s]
-            self.feet[s] = (pos.copy(), float(np.arctan2(R[1, 0], R[0, 0])))
-        self.ground = np.mean([self.feet[s][0][2] for s in SIDES])
+            self.feet[s] = np.array([pos[0], pos[1], pos[2], np.arctan2(R[1, 0], R[0, 0])])
+        self.ground = float(np.mean([self.feet[s][2] for s in SIDES]))
         self.pelvis_height = st.pelvis[2] - self.ground - self.p.pelvis_drop
         self.com_height = st.com[2] - self.ground - self.p.pelvis_drop
-        self.w = cp.omega(self.com_height * self.p.height_scale)
+        self.pc = PreviewController(self.p.preview_dt, self.com_height, self.p.preview_time)
+        self.pc.reset(st.com[:2])
         self.c = st.com[:2].copy()
-        self.v = np.zeros(2)
-        self.com_offset = (st.com - st.pelvis)[:2]
-        self.mode, self.t_phase = "stand", 0.0
-        self.stance: str | None = None
-        self.swing: SwingFoot | None = None
-        self.nominal: Foothold | None = None
-        self.final = False
-        self.xi_goal = self._midpoint()
-        self.zmp = self.c.copy()
-        self.z_ref = self.ground + self.pelvis_height
-        self.ik.seed(prop.q)
+        self.knots = gait.zmp_knots(0.0, st.com[:2], [], st.com[:2], 0.0)
+        self.mode = "stand"
+        self.final_planned = False
+        self.ik.seed(st.pelvis, st.R, np.asarray(prop.q, float))
         self.q_set = np.array(prop.q, float)
+        self.q_fixed = self.q_set.copy()
+        self.q_fixed[self.joints.index("torsoYaw")] = 0.0
+        for n in ("torsoPitch", "torsoRoll"):
+            self.q_fixed[self.joints.index(n)] = 0.0
         for name, angle in self.arms.items():
-            self.q_set[self.joints.index(name)] = angle
+            self.q_fixed[self.joints.index(name)] = angle
+        self.dcm_error = np.zeros(2)
         self.initialised = True
 
     def _midpoint(self) -> np.ndarray:
-        return (self.feet["left"][0][:2] + self.feet["right"][0][:2]) / 2
+        return (self.feet["left"][:2] + self.feet["right"][:2]) / 2
+
+    def _mean_yaw(self) -> float:
+        a, b = self.feet["left"][3], self.feet["right"][3]
+        return float(a + wrap(b - a) / 2)
 
     def _foothold(self, side: str) -> Foothold:
-        pos, yaw = self.feet[side]
-        return Foothold(side, float(pos[0]), float(pos[1]), yaw)
-
-    def _support_polygon(self, sides, margin: float = 0.0) -> np.ndarray:
-        pts = []
-        for s in sides:
-            pos, yaw = self.feet[s]
-            R = rot(yaw)
-            for dx in (-0.09 + margin, 0.13 - margin):  # sole centre to heel / toe, a little inside the box
-                for dy in (-0.06 + margin, 0.06 - margin):
-                    pts.append(pos[:2] + R @ np.array([dx, dy]))
-        return cp.convex_hull(np.array(pts))
+        f = self.feet[side]
+        return Foothold(side, float(f[0]), float(f[1]), float(f[3]))
 
     @property
     def arrived(self) -> bool:
@@ -166,223 +167,185 @@ class WalkingController:
     def _wants_to_walk(self) -> bool:
         if self.target is None:
             return False
-        mid = self._midpoint()
-        yaw = self._mean_yaw()
         lim = self.p.limits
-        far = np.hypot(*(self.target - mid)) > max(2 * lim.arrive_distance, 0.1)
-        turn = self.heading is not None and abs(wrap(self.heading - yaw)) > 2 * lim.arrive_heading
+        far = np.hypot(*(self.target - self._midpoint())) > max(2 * lim.arrive_distance, 0.1)
+        turn = self.heading is not None and abs(wrap(self.heading - self._mean_yaw())) > 2 * lim.arrive_heading
         return far or turn
 
-    def _mean_yaw(self) -> float:
-        a, b = self.feet["left"][1], self.feet["right"][1]
-        return float(a + wrap(b - a) / 2)
+    # -- planning ------------------------------------------------------------------------------------------------
+    def _plan(self, first_swing: str, t_first_lift: float, zmp_now: np.ndarray, t_now: float) -> None:
+        """Footsteps from the current feet to the target, laid out in time from ``t_first_lift``."""
+        p, tm, lim = self.p, self.p.timing, self.p.limits
+        self._planned_target = self.target.copy()
+        feet = {s: self.feet[s].copy() for s in SIDES}
+        stance_side = other(first_swing)
+        steps, t = [], t_first_lift
+        arrived_once = False
+        horizon = t_now + self.p.preview_time + 1.0
+        for _ in range(60):
+            nxt, arrived = next_footstep(self._foothold_of(feet, stance_side), self.target, self.heading, lim)
+            swing = nxt.side
+            start = feet[swing].copy()
+            end = np.array([nxt.x, nxt.y, feet[stance_side][2], nxt.yaw])
+            inward = -1.0 if stance_side == "left" else 1.0  # toward the other foot, in the stance foot's frame
+            zmp = feet[stance_side][:2] + rot(feet[stance_side][3]) @ np.array([p.zmp_forward, inward * p.zmp_inward])
+            steps.append(gait.Step(swing, start, end, zmp, t, t + tm.ss_time))
+            feet[swing] = end
+            stance_side = swing
+            t += tm.ss_time + tm.ds_time
+            if arrived:
+                if arrived_once:
+                    break
+                arrived_once = True
+            else:
+                arrived_once = False
+            if t > horizon + 5.0:  # the rest is replanned at later touchdowns
+                break
+        self.final_planned = arrived_once and len(steps) > 0 and t <= horizon + 5.0
+        self.steps = steps
+        mid = (feet["left"][:2] + feet["right"][:2]) / 2
+        self.knots = gait.zmp_knots(t_now, zmp_now, steps, mid, tm.end_time)
+
+    @staticmethod
+    def _foothold_of(feet, side) -> Foothold:
+        f = feet[side]
+        return Foothold(side, float(f[0]), float(f[1]), float(f[3]))
+
+    def _begin_walking(self) -> None:
+        mid, yaw = self._midpoint(), self._mean_yaw()
+        local = rot(yaw).T @ (self.target - mid)
+        lim = self.p.limits
+        turn = np.arctan2(local[1], local[0]) if np.hypot(*local) > lim.face_distance else \
+            (0.0 if self.heading is None else wrap(self.heading - yaw))
+        first = "left" if (turn > 0.05 or (abs(turn) <= 0.05 and local[1] > 0.05)) else "right"
+        zmp_now = gait.sample(self.knots, np.array([self.time]))[0]
+        self._plan(first, self.time + self.p.timing.start_time, zmp_now, self.time)
+        self.mode = "walk"
+
+    def _measured_foot(self, side: str) -> np.ndarray:
+        pos, R = self.state.soles[side]
+        return np.array([pos[0], pos[1], pos[2], np.arctan2(R[1, 0], R[0, 0])])
+
+    def _touchdown(self, step: gait.Step) -> None:
+        # the plan lives in the estimator's frame: both feet where leg odometry puts them now (the landed foot's
+        # real landing error, the stance foot's slip), so the CoM reference and its estimate compare like with like
+        if self.p.measured_feet:
+            for s in SIDES:
+                self.feet[s] = self._measured_foot(s)
+        else:
+            self.feet[step.side] = step.end.copy()
+        self.steps_taken += 1
+        self.steps.pop(0)
+        if not self.steps:
+            return
+        if not self.final_planned or self._target_moved():
+            zmp_now = gait.sample(self.knots, np.array([self.time]))[0]
+            self._plan(self.steps[0].side, self.steps[0].t_lift, zmp_now, self.time)
+
+    def _target_moved(self) -> bool:
+        return self._planned_target is None or np.hypot(*(self._planned_target - self.target)) > 1e-6
 
     # -- the 25 Hz tick ------------------------------------------------------------------------------------------
     def update(self, prop) -> JointCommand:
         if not self.initialised:
             self._init(prop)
-        p, dt, w = self.p, self.p.period, self.w
+        p = self.p
         expected = None
-        if self.mode == "ss":
-            expected = {self.stance: True, other(self.stance): self.t_phase > 0.5 * p.step_time}
+        swinging = self.steps[0] if (self.steps and self.steps[0].t_lift <= self.time < self.steps[0].t_land) else None
+        if swinging is not None:
+            expected = {other(swinging.side): True,
+                        swinging.side: self.time > swinging.t_lift + 0.6 * (swinging.t_land - swinging.t_lift)}
         st = self.est.update(prop, expected)
         self.state = st
-        # reference LIPM pulled toward the estimate
-        xi_m = cp.dcm(st.com[:2], st.com_velocity[:2], w)
-        err = xi_m - cp.dcm(self.c, self.v, w)
-        excess = max(np.hypot(*err) - p.sync_deadband, 0.0)
-        if excess > 0:  # pulled only by a DCM error beyond the dead band (a push), not by tracking bias
-            gain = excess / np.hypot(*err)
-            self.c += p.sync * gain * (st.com[:2] - self.c)
-            self.v += p.sync_velocity * gain * (st.com_velocity[:2] - self.v)
-        xi_r = cp.dcm(self.c, self.v, w)
-        xi = xi_r + p.capture_measured * (xi_m - xi_r)
-        self.t_phase += dt
-        self._phase_logic(st, xi)
-        # ZMP of the reference
-        if self.mode == "ss":
-            # ankle strategy: the ZMP leaves the foot centre to pull the estimated DCM back to the reference
-            zmp = self.feet[self.stance][0][:2] + p.ankle_gain * (xi_m - xi_r)
-            zmp = cp.clip_to_polygon(zmp, self._support_polygon([self.stance], margin=p.zmp_margin))
-            self._advance_swing(xi, dt)
-        else:
-            sides = SIDES
-            zmp = cp.clip_to_polygon(xi_r + p.ds_gain * (xi_r - self.xi_goal), self._support_polygon(sides))
-        self.zmp = zmp
-        self.c, self.v = cp.lipm_step(self.c, self.v, zmp, w, dt)
-        return self._command(prop, st)
-
-    def _phase_logic(self, st, xi) -> None:
-        p = self.p
-        if self.mode == "stand":
-            self.xi_goal = self._midpoint()
-            if self._wants_to_walk() and self.t_phase > 0.2:
-                self._begin_walking()
-        elif self.mode == "start":
-            done = np.linalg.norm(cp.dcm(self.c, self.v, self.w) - self.xi_goal) < 0.02 and self.t_phase > 0.3
-            if done or self.t_phase >= p.start_time_max:
-                self._begin_swing()
-        elif self.mode == "ds":
-            if self.t_phase >= p.ds_time - 1e-9:
-                if self.final:
-                    self.mode, self.t_phase, self.final = "stand", 0.0, False
-                    self.xi_goal = self._midpoint()
-                else:
-                    self._begin_swing()
-        elif self.mode == "ss":
-            swing = other(self.stance)
-            touched = self.t_phase > 0.6 * p.step_time and st.contact[swing]
-            if touched or self.t_phase >= p.step_time + 0.1 - 1e-9:
-                self._touchdown(swing, st)
-
-    def _plan_next(self, stance: str) -> None:
-        """Nominal next foothold for the foot opposite ``stance`` and the DCM offset b that goes with it."""
-        p, w = self.p, self.w
-        nominal, final = next_footstep(self._foothold(stance), self.target, self.heading, p.limits)
-        self.nominal, self.final = nominal, final
-        u = self.feet[stance][0][:2]
-        if final:
-            self.offset = (u - nominal.xy) / 2  # the DCM comes to rest midway between the feet
-        else:
-            rel = rot(nominal.yaw).T @ (nominal.xy - u)
-            sgn = 1.0 if nominal.side == "left" else -1.0
-            e = np.exp(w * p.step_time)
-            b = np.array([rel[0] / (e - 1.0), -sgn * abs(rel[1]) / (e + 1.0)])
-            self.offset = rot(nominal.yaw) @ b
-
-    def _begin_walking(self) -> None:
-        mid, yaw = self._midpoint(), self._mean_yaw()
-        local = rot(yaw).T @ (self.target - mid)
-        heading = np.arctan2(local[1], local[0]) if np.hypot(*local) > self.p.limits.face_distance else \
-            (0.0 if self.heading is None else wrap(self.heading - yaw))
-        first_swing = "left" if (heading > 0.1 or (abs(heading) <= 0.1 and local[1] > 0.05)) else "right"
-        self.stance = other(first_swing)
-        self._plan_next(self.stance)
-        u = self.feet[self.stance][0][:2]
-        self.xi_goal = cp.dcm_start_of_step(u, self.nominal.xy, self.offset, self.w, self.p.step_time)
-        self.mode, self.t_phase = "start", 0.0
-
-    def _reset_reference(self) -> None:
-        if self.p.reset_on_phase and self.state is not None:
-            self.c, self.v = self.state.com[:2].copy(), self.state.com_velocity[:2].copy()
-
-    def _begin_swing(self) -> None:
-        p = self.p
-        self._reset_reference()
-        swing = other(self.stance)
-        pos, yaw = self.feet[swing]
-        self.swing = SwingFoot((pos[0], pos[1], yaw), pos[2], self.feet[self.stance][0][2] - p.touchdown_depth,
-                               p.step_time, p.swing_height)
-        self.swing_target = np.array([self.nominal.x, self.nominal.y, self.nominal.yaw])
-        self.mode, self.t_phase = "ss", 0.0
-
-    def _advance_swing(self, xi, dt) -> None:
-        p = self.p
-        swing = other(self.stance)
-        if self.swing.t < p.freeze_swing * p.step_time:
-            u = self.feet[self.stance][0][:2]
-            time_left = max(p.step_time - self.t_phase, 0.0)
-            want = cp.capture_footstep(xi, u, self.w, time_left, self.offset)
-            # keep the foot reachable and the feet uncrossed (stance foot's frame)
-            R = rot(self.feet[self.stance][1])
-            rel = R.T @ (want - u)
-            sgn = 1.0 if swing == "left" else -1.0
-            rel[0] = np.clip(rel[0], *p.reach_forward)
-            rel[1] = sgn * np.clip(sgn * rel[1], *p.reach_lateral)
-            want = u + R @ rel
-            self.swing_target[:2] = want
-        yaw_target = self.swing.p[2] + wrap(self.nominal.yaw - self.swing.p[2])
-        self.swing_target[2] = yaw_target
-        self.swing.advance(self.swing_target, dt)
-
-    def _touchdown(self, swing: str, st) -> None:
-        # where the foot really is (kinematics), at the swing's commanded yaw
-        pos = st.soles[swing][0].copy() if st.contact[swing] else np.array([*self.swing.p[:2], self.swing.pose()[2]])
-        self.feet[swing] = (pos, float(self.swing.p[2]))
-        self.stance = swing
-        self.swing = None
-        self.steps_taken += 1
-        self._reset_reference()
-        self.mode, self.t_phase = "ds", 0.0
-        if self.final:
-            self.xi_goal = self._midpoint()
-        else:
-            self._plan_next(swing)
-            u = self.feet[swing][0][:2]
-            self.xi_goal = cp.dcm_start_of_step(u, self.nominal.xy, self.offset, self.w, self.p.step_time)
+        if self.mode == "stand" and self._wants_to_walk():
+            self._begin_walking()
+        # the CoM reference: preview samples over this tick
+        n_sub = int(round(p.period / p.preview_dt))
+        times = self.time + p.preview_dt * (1 + np.arange(self.pc.horizon + n_sub))
+        ref = gait.sample(self.knots, times)
+        for k in range(n_sub):
+            self.pc.advance(ref[k:])
+        self.time += p.period
+        # step events at the end of this tick
+        while self.steps and self.steps[0].t_land <= self.time + 1e-9:
+            self._touchdown(self.steps[0])
+        if self.mode == "walk" and not self.steps and self.time >= self.knots[-2, 0]:
+            self.mode = "stand"
+        self.c = self.pc.com
+        return self._command(prop, self.state)
 
     # -- set points ------------------------------------------------------------------------------------------
     def _command(self, prop, st) -> JointCommand:
-        p = self.p
+        p, t = self.p, self.time
         soles = {}
-        for s in SIDES:
-            if self.mode == "ss" and s != self.stance:
-                x, y, z, yaw = self.swing.pose()
-                soles[s] = (np.array([x, y, z]), yaw_matrix(yaw))
+        yaws = []
+        swing = self.steps[0] if (self.steps and self.steps[0].t_lift < t < self.steps[0].t_land) else None
+        for s in self.sides:
+            if swing is not None and s == swing.side:
+                pose = gait.swing_pose(swing, t, p.timing.swing_height, p.timing.lift_fraction)
             else:
-                pos, yaw = self.feet[s]
-                soles[s] = (pos, yaw_matrix(yaw))
-        if self.mode == "ss":
-            ground = self.feet[self.stance][0][2]
-            yaw = self.feet[self.stance][1] + wrap(self.swing.p[2] - self.feet[self.stance][1]) / 2
+                pose = self.feet[s]
+            soles[s] = (pose[:3], yaw_matrix(pose[3]))
+            yaws.append(pose[3])
+        yaw = float(yaws[0] + wrap(yaws[1] - yaws[0]) / 2) if len(yaws) == 2 else float(yaws[0])
+        ground = float(np.mean([self.feet[s][2] for s in SIDES]))
+        R_pelvis = yaw_matrix(yaw)
+        com_cmd = self.c.copy()
+        if p.dcm_gain:
+            w = np.sqrt(GRAVITY / self.com_height)
+            xi_ref = self.pc.x[0] + self.pc.x[1] / w
+            xi_est = st.com[:2] + st.com_velocity[:2] / w
+            self.dcm_error = xi_est - xi_ref
+            com_cmd -= p.dcm_gain * self.dcm_error
+        q = self.ik.solve(com_cmd, ground + self.pelvis_height, R_pelvis, soles, self.q_fixed, self.fixed_idx)
+        if swing is not None and p.swing_from_estimate and swing.side in self.sides:
+            # the swing leg reaches its target from where the pelvis really is (leg odometry + IMU), so stance-leg
+            # compliance (a sagging hip) does not carry the landing off the plan
+            self.leg_ik.q[:] = self.ik.q
+            self.leg_ik.q[self.kin.leg_q[swing.side]] = self.leg_ik_q.get(swing.side, self.ik.q[self.kin.leg_q[swing.side]])
+            q_leg = self.leg_ik.solve(st.pelvis, st.R, {swing.side: soles[swing.side]}, None, iterations=2)
+            self.leg_ik_q[swing.side] = self.leg_ik.q[self.kin.leg_q[swing.side]].copy()
+            idx = self.kin.leg_in_sim[swing.side]
+            q[idx] = q_leg[idx]
         else:
-            ground = np.mean([self.feet[s][0][2] for s in SIDES])
-            yaw = self._mean_yaw()
-        self.z_ref += 0.3 * (ground + self.pelvis_height - self.z_ref)
-        # attitude feedback (integrating the IMU tilt into the commanded attitude) is off by default: tilt_gain 0
-        R = st.R
-        roll = np.arctan2(R[2, 1], R[2, 2])
-        pitch = -np.arcsin(np.clip(R[2, 0], -1, 1))
-        self.tilt_correction = np.clip(self.tilt_correction - p.tilt_gain * np.array([roll, pitch]), -0.1, 0.1)
-        R_pelvis = rpy_matrix(self.tilt_correction[0], self.tilt_correction[1], yaw)
-        pelvis = np.array([self.c[0] - self.com_offset[0], self.c[1] - self.com_offset[1], self.z_ref])
+            self.leg_ik_q = {}
         q_prev = self.q_set
-        base = self.q_set.copy()
-        q = self.ik.solve(pelvis, R_pelvis, soles, base)
-        com = self.ik.com()
-        self.com_offset = com[:2] - pelvis[:2]
-        for name, angle in self.arms.items():
-            q[self.joints.index(name)] = angle
-        torso = [i for i, n in enumerate(self.joints) if n.startswith("torso")]
-        q[torso] = 0.0
         self.q_set = q
         dq = (q - q_prev) / p.period
-        tau = self._gravity(prop, st) if p.gravity_ff else np.zeros(len(self.joints))
-        self.time += p.period
+        tau = self._feedforward(swing) if p.gravity_ff else np.zeros(len(self.joints))
         return JointCommand(q=q, dq=dq, tau=tau, kp=self.kp, kd=self.kd, period=p.period)
 
-    def _gravity(self, prop, st) -> np.ndarray:
-        """Feedforward torques τ = g(q) − Σ J_sᵀ f_s for the contact wrenches the reference LIPM implies.
+    def _feedforward(self, swing) -> np.ndarray:
+        """τ = g(q) − Σ J_sᵀ f_s for the planned contact wrenches, at the commanded configuration.
 
-        The ground force is m(ω²(c − z), g) with its centre of pressure at the reference ZMP z (not under the CoM:
-        a static gravity compensation would ask the stance ankle for the torque that puts the CoP under the CoM,
-        which tips the foot whenever the CoM is outside it). In double support the force is shared by where z lies
-        between the feet; a foot in the air carries nothing (its own gravity is compensated).
+        The ground force is m(c̈, g) of the preview's CoM with its centre of pressure at the preview's ZMP; in double
+        support it is shared by where that ZMP lies between the feet; a swinging foot carries nothing.
         """
         kin, m, d = self.kin, self.kin.model, self.kin.data
-        q = kin.configuration(st.pelvis, st.R, prop.q, out=pin.neutral(m))
+        q = self.ik.q
         g = pin.computeGeneralizedGravity(m, d, q)
         pin.computeJointJacobians(m, d, q)
         pin.updateFramePlacements(m, d)
-        z = self.zmp
-        if self.mode == "ss":
-            share = {self.stance: 1.0, other(self.stance): 0.0}
-            foot_cop = {self.stance: z}
+        z = self.pc.zmp
+        acc = self.pc.x[2]
+        if swing is not None:
+            stance = other(swing.side)
+            share = {stance: 1.0}
+            cop = {stance: z}
         else:
-            a, b = self.feet["left"][0][:2], self.feet["right"][0][:2]
+            a, b = self.feet["left"][:2], self.feet["right"][:2]
             e = b - a
             s = float(np.clip(np.dot(z - a, e) / max(np.dot(e, e), 1e-9), 0.0, 1.0))
             share = {"left": 1.0 - s, "right": s}
             off = z - (a + s * e)
-            foot_cop = {"left": a + off, "right": b + off}
-        acc = self.w**2 * (self.c - z)
-        force = kin.mass * np.array([acc[0], acc[1], 9.81])
+            cop = {"left": a + off, "right": b + off}
+        force = kin.mass * np.array([acc[0], acc[1], GRAVITY])
         total = g.copy()
         for side, k in share.items():
-            if k <= 0:
+            if k <= 0 or side not in self.sides:
                 continue
             origin = d.oMf[kin.sole[side]].translation
-            r = np.array([foot_cop[side][0] - origin[0], foot_cop[side][1] - origin[1], 0.0])
+            r = np.array([cop[side][0] - origin[0], cop[side][1] - origin[1], 0.0])
             f = k * force
             wrench = np.concatenate([f, np.cross(r, f)])
             J = pin.getFrameJacobian(m, d, kin.sole[side], pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)

@@ -1,0 +1,87 @@
+"""The gait timeline: footholds → a piecewise-linear ZMP reference and the swing feet's trajectories.
+
+A walk is a sequence of steps. Step i swings foot s_i onto foothold f_i while the other foot supports: a double
+support of ``ds_time`` in which the ZMP travels linearly from the previous stance foot to the stance foot of
+step i, then a single support of ``ss_time`` with the ZMP held on that stance foot. After the last step a final
+double support brings the ZMP to the midpoint of the feet, where it stays. The first double support (from standing)
+lasts ``start_time``.
+
+The reference is stored as knots (t, x, y), so sampling it at many instants is one ``np.interp`` per axis.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Timing:
+    ss_time: float = 0.70  # s, single support
+    ds_time: float = 0.15  # s, double support between steps
+    start_time: float = 0.5  # s, the first weight shift from standing
+    end_time: float = 0.4  # s, the last weight shift back to the midpoint
+    swing_height: float = 0.07  # m
+    lift_fraction: float = 0.15  # of the swing spent lifting (and landing) before (after) moving horizontally
+
+
+@dataclass
+class Step:
+    side: str  # the swinging foot
+    start: np.ndarray  # (x, y, z, yaw) where the swing foot starts
+    end: np.ndarray  # (x, y, z, yaw) its foothold
+    stance: np.ndarray  # (x, y) the supporting foot's sole centre (where the ZMP is held)
+    t_lift: float
+    t_land: float
+
+
+def minimum_jerk(s):
+    """s ↦ 10s³ − 15s⁴ + 6s⁵ on [0, 1] (clamped) and its derivative."""
+    s = np.clip(s, 0.0, 1.0)
+    return s**3 * (10 - 15 * s + 6 * s * s), 30 * s * s * (1 - s) ** 2
+
+
+def swing_pose(step: Step, t: float, height: float, lift_fraction: float = 0.15) -> np.ndarray:
+    """The swing foot's (x, y, z, yaw) at time ``t``.
+
+    Phase s = (t − t_lift)/(t_land − t_lift). Height: a minimum-jerk rise to ``height`` above the higher of the two
+    ground heights over s ∈ [0, 0.45], and a minimum-jerk descent onto the foothold over [0.55, 1]; horizontal
+    position and yaw (the short way round): minimum jerk over [m, 1 − m], m = ``lift_fraction``, so the foot
+    leaves and meets the ground vertically.
+    """
+    T = step.t_land - step.t_lift
+    s = (t - step.t_lift) / T
+    m = lift_fraction
+    sh, _ = minimum_jerk((s - m) / (1 - 2 * m))
+    a, b = step.start, step.end
+    top = max(a[2], b[2]) + height
+    if s < 0.5:
+        z = a[2] + minimum_jerk(s / 0.45)[0] * (top - a[2])
+    else:
+        z = top + minimum_jerk((s - 0.55) / 0.45)[0] * (b[2] - top)
+    dyaw = (b[3] - a[3] + np.pi) % (2 * np.pi) - np.pi
+    return np.array([a[0] + sh * (b[0] - a[0]), a[1] + sh * (b[1] - a[1]), z, a[3] + sh * dyaw])
+
+
+def zmp_knots(t0: float, zmp_now, steps: list[Step], final_midpoint, end_time: float) -> np.ndarray:
+    """Knots (t, x, y) of the ZMP reference from ``t0`` (where it is ``zmp_now``) on.
+
+    Each step holds the ZMP on its stance foot's centre from lift to landing (it travels linearly in the double
+    supports in between); after the last step it moves to ``final_midpoint`` over ``end_time`` and stays.
+    """
+    knots = [(t0, *np.asarray(zmp_now)[:2])]
+    t = t0
+    for st in steps:
+        if st.t_lift > t + 1e-9:
+            knots.append((st.t_lift, *st.stance[:2]))
+        knots.append((st.t_land, *st.stance[:2]))
+        t = st.t_land
+    knots.append((t + end_time, *np.asarray(final_midpoint)[:2]))
+    knots.append((t + end_time + 1e3, *np.asarray(final_midpoint)[:2]))
+    return np.array(knots)
+
+
+def sample(knots: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """The reference at ``times`` (held constant beyond the knots): shape (len(times), 2)."""
+    return np.stack([np.interp(times, knots[:, 0], knots[:, 1]), np.interp(times, knots[:, 0], knots[:, 2])], axis=1)

@@ -1,0 +1,89 @@
+"""Whole-body inverse kinematics with the real centre of mass (Pinocchio, free-flyer pose among the unknowns).
+
+Unknowns: the floating base's 6 velocities and the legs' joints (arms and torso are held at their set points, so
+their mass enters the CoM but they do not move for it). Tasks, stacked into one square-ish least-squares problem:
+
+* each foot: the 6-D pose error of its sole frame, e = log₆(M⁻¹ M_d), in the sole's own frame (J: LOCAL);
+* the whole-body CoM's horizontal position (J: Pinocchio's CoM Jacobian);
+* the pelvis height and orientation (the free flyer's own coordinates).
+
+Damped Gauss–Newton, Δv = (JᵀWJ + λ²I)⁻¹ JᵀW e, q ← q ⊕ Δv with the legs clipped at their limits, warm-started
+from the last solution: two iterations per 25 Hz tick keep the error below a millimetre on a walking gait.
+A foot left out of ``soles`` (amputated, or deliberately free) keeps its joint angles.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from aihgm.components.locomotion.leg_ik import SIDES, RobotKinematics
+
+
+class WholeBodyIK:
+    def __init__(self, kin: RobotKinematics, damping: float = 1e-3, iterations: int = 2, weights=None,
+                 sides=SIDES):
+        self.kin, self.damping, self.iterations = kin, damping, iterations
+        self.sides = tuple(sides)
+        m = kin.model
+        self.q = pin.neutral(m)
+        legs = np.concatenate([kin.leg_v[s] for s in self.sides])
+        self.cols = np.concatenate([np.arange(6), legs])  # velocity columns solved for
+        self.leg_q = np.concatenate([kin.leg_q[s] for s in self.sides])
+        w = dict(foot=1.0, com=1.0, height=1.0, attitude=1.0)
+        w.update(weights or {})
+        self.w = w
+        self.error = np.inf
+        self.com_error = np.inf
+
+    def seed(self, pelvis_pos, pelvis_R, q_joints: np.ndarray) -> None:
+        self.kin.configuration(pelvis_pos, pelvis_R, q_joints, out=self.q)
+
+    def solve(self, com_xy, pelvis_z: float, pelvis_R, soles: dict, q_fixed: np.ndarray, fixed_idx,
+              iterations: int | None = None) -> np.ndarray:
+        """Joint angles (simulator order) putting the CoM at ``com_xy``, the pelvis at height ``pelvis_z`` with
+        attitude ``pelvis_R`` and each sole of ``soles`` (side → (position, rotation)) at its pose.
+
+        ``q_fixed`` (simulator order) gives the angles of the joints at ``fixed_idx`` (arms, torso), imposed as is.
+        """
+        kin, m, d, q = self.kin, self.kin.model, self.kin.data, self.q
+        q[kin.q_index[fixed_idx]] = q_fixed[fixed_idx]
+        targets = {s: pin.SE3(np.asarray(R), np.asarray(p)) for s, (p, R) in soles.items()}
+        R_d = np.asarray(pelvis_R)
+        n = len(self.cols)
+        lam2 = self.damping**2
+        wf, wc, wh, wa = (np.sqrt(self.w[k]) for k in ("foot", "com", "height", "attitude"))
+        for _ in range(self.iterations if iterations is None else iterations):
+            pin.computeJointJacobians(m, d, q)
+            pin.updateFramePlacements(m, d)
+            Jc = pin.jacobianCenterOfMass(m, d, q, False)
+            rows, errs = [], []
+            for s, M_d in targets.items():
+                fid = kin.sole[s]
+                errs.append(wf * pin.log6(d.oMf[fid].actInv(M_d)).vector)
+                rows.append(wf * pin.getFrameJacobian(m, d, fid, pin.ReferenceFrame.LOCAL)[:, self.cols])
+            errs.append(wc * (np.asarray(com_xy) - d.com[0][:2]))
+            rows.append(wc * Jc[:2, self.cols])
+            R = pin.Quaternion(q[6], q[3], q[4], q[5]).toRotationMatrix()  # Pinocchio stores x, y, z, w
+            Jz = np.zeros((1, n))
+            Jz[0, :3] = R[2]  # d(z)/dv_lin, v_lin in the pelvis frame
+            errs.append(wh * np.array([pelvis_z - q[2]]))
+            rows.append(wh * Jz)
+            Ja = np.zeros((3, n))
+            Ja[:, 3:6] = np.eye(3)
+            errs.append(wa * pin.log3(R.T @ R_d))
+            rows.append(wa * Ja)
+            J, e = np.vstack(rows), np.concatenate(errs)
+            self.error = float(np.linalg.norm(e))
+            dv_sub = np.linalg.solve(J.T @ J + lam2 * np.eye(n), J.T @ e)
+            dv = np.zeros(m.nv)
+            dv[self.cols] = dv_sub
+            q[:] = pin.integrate(m, q, dv)
+            q[self.leg_q] = np.clip(q[self.leg_q], kin.lower[self.leg_q], kin.upper[self.leg_q])
+        self.com_error = float(np.linalg.norm(np.asarray(com_xy) - pin.centerOfMass(m, d, q, False)[:2]))
+        return q[kin.q_index].copy()
+
+    @property
+    def pelvis(self) -> tuple[np.ndarray, np.ndarray]:
+        q = self.q
+        return q[:3].copy(), pin.Quaternion(q[6], q[3], q[4], q[5]).toRotationMatrix()
