@@ -42,7 +42,7 @@ def _pd_steps_per_second(steps: int) -> float:
 
 def _loop_steps_per_second(steps: int) -> float:
     sim = Simulator(build_world("flat"))
-    level = JointLevel(sim.joints, sim.effort, dt=sim.dt)
+    level = JointLevel.for_simulator(sim)
     q_set = np.array([NOMINAL_POSE[n] for n in sim.joints])
     start = time.perf_counter()
     for _ in range(steps):

@@ -26,6 +26,26 @@ def pinocchio_configuration(qpos: np.ndarray) -> np.ndarray:
     return q
 
 
+def joint_indices(model: pin.Model, joints) -> tuple[np.ndarray, np.ndarray]:
+    """Indices of named hinge joints in Pinocchio's ``q`` and ``v``."""
+    ids = []
+    for name in joints:
+        if not model.existJointName(name):
+            raise KeyError(f"Pinocchio model has no joint {name!r}")
+        ids.append(model.getJointId(name))
+    return np.array([model.idx_qs[i] for i in ids], dtype=int), np.array([model.idx_vs[i] for i in ids], dtype=int)
+
+
+def belief_configuration(model: pin.Model, joints, q_joints, pelvis_orientation=(1.0, 0.0, 0.0, 0.0)) -> np.ndarray:
+    """Pinocchio ``q`` from what the robot knows: joint angles and the pelvis IMU quaternion (w, x, y, z); the
+    pelvis at the origin (joints not named stay at zero)."""
+    q = pin.neutral(model)
+    w, x, y, z = pelvis_orientation
+    q[3:7] = (x, y, z, w)
+    q[joint_indices(model, joints)[0]] = q_joints
+    return q
+
+
 def frame_positions(model: pin.Model, data: pin.Data, q: np.ndarray, frames: list[str]) -> dict[str, np.ndarray]:
     """World positions of named frames at configuration ``q`` (Pinocchio layout)."""
     pin.framesForwardKinematics(model, data, q)

@@ -8,8 +8,8 @@ Damped least squares with joint limits, per iteration
     q \leftarrow \operatorname{clip}(q + \Delta q,\ q_{lo}, q_{hi}),
 
 with ``e`` the hand position errors, ``λ`` the damping that keeps steps bounded near singularities (Nakamura &
-Hanafusa 1986; Wampler 1986) and a null-space pull towards the nominal posture ``q0`` that resolves each arm's
-one redundant degree of freedom. Clipping is a projection onto the joint box, so limits hold at every iterate.
+Hanafusa 1986; Wampler 1986) and a pull towards the nominal posture ``q0`` projected on the null space of the
+hand task (``J^+`` the Moore–Penrose pseudo-inverse), which resolves each arm's one redundant degree of freedom. Clipping is a projection onto the joint box, so limits hold at every iterate.
 An unreachable target yields the nearest configuration the iteration finds and ``reachable = False``.
 
 The pelvis is the root frame (free flyer at identity); the torso joints are inputs (the current belief) unless
@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from aihgm.body.pinocchio_model import load_pinocchio
+from aihgm.body.pinocchio_model import joint_indices, load_pinocchio
 from aihgm.body.valkyrie_table import JOINTS, NOMINAL_POSE
 
 SIDES = ("right", "left")
@@ -47,14 +47,15 @@ class HandIK:
                  tolerance: float = 1e-4, max_iterations: int = 100, max_step: float = 0.2):
         self.model, self.data = load_pinocchio()
         self.joints: tuple[str, ...] = (("torsoYaw",) if use_torso_yaw else ()) + ARM_JOINTS["right"] + ARM_JOINTS["left"]
-        self._iq = np.array([self.model.idx_qs[self.model.getJointId(n)] for n in self.joints])
-        self._iv = np.array([self.model.idx_vs[self.model.getJointId(n)] for n in self.joints])
-        self._torso_q = {n: self.model.idx_qs[self.model.getJointId(n)] for n in TORSO_JOINTS}
+        self._iq, self._iv = joint_indices(self.model, self.joints)
+        self._torso_q = dict(zip(TORSO_JOINTS, joint_indices(self.model, TORSO_JOINTS)[0]))
         limits = {j.name: (j.lower, j.upper) for j in JOINTS}
         self.lower = np.array([limits[n][0] for n in self.joints])
         self.upper = np.array([limits[n][1] for n in self.joints])
         self.nominal = np.array([NOMINAL_POSE[n] for n in self.joints])
         self._frames = {side: self.model.getFrameId(f"{side}_hand") for side in SIDES}
+        if max_iterations < 1 or damping < 0 or tolerance <= 0 or max_step <= 0:
+            raise ValueError("HandIK needs max_iterations >= 1, damping >= 0, tolerance > 0 and max_step > 0")
         self.damping, self.posture_gain, self.tolerance = damping, posture_gain, tolerance
         self.max_iterations, self.max_step = max_iterations, max_step
         self._q = pin.neutral(self.model)  # pelvis at the origin with identity orientation
@@ -76,6 +77,8 @@ class HandIK:
 
     def solve(self, targets: dict[str, np.ndarray], torso: dict[str, float] | None = None,
               q_start: np.ndarray | None = None) -> IKResult:
+        if not targets:
+            raise ValueError("solve needs at least one hand target ('right' and/or 'left')")
         unknown = set(targets) - set(SIDES)
         if unknown:
             raise KeyError(f"unknown hand(s) {sorted(unknown)}; use 'right' and/or 'left'")
@@ -100,10 +103,8 @@ class HandIK:
             e, J = np.concatenate(errors), np.vstack(rows)
             if np.abs(e).max() < self.tolerance:
                 break
-            JJt = J @ J.T + self.damping**2 * np.eye(len(e))
-            step = J.T @ np.linalg.solve(JJt, e)
-            pinv = J.T @ np.linalg.solve(JJt, np.eye(len(e)))
-            step += (np.eye(n) - pinv @ J) @ (self.posture_gain * (self.nominal - q_joints))
+            step = J.T @ np.linalg.solve(J @ J.T + self.damping**2 * np.eye(len(e)), e)
+            step += (np.eye(n) - np.linalg.pinv(J) @ J) @ (self.posture_gain * (self.nominal - q_joints))
             scale = max(1.0, np.abs(step).max() / self.max_step)
             q_joints = np.clip(q_joints + step / scale, self.lower, self.upper)
         final = self.hand_positions(q_joints, torso)

@@ -9,23 +9,19 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from aihgm.body.pinocchio_model import load_pinocchio
+from aihgm.body.pinocchio_model import belief_configuration, joint_indices, load_pinocchio
 
 
 class GravityCompensation:
     def __init__(self, joints: tuple[str, ...]):
         self.model, self.data = load_pinocchio()
         self.joints = tuple(joints)
-        self._iq = np.array([self.model.idx_qs[self.model.getJointId(n)] for n in self.joints])
-        self._iv = np.array([self.model.idx_vs[self.model.getJointId(n)] for n in self.joints])
-        self._q = pin.neutral(self.model)
+        self._iv = joint_indices(self.model, self.joints)[1]
 
     def torques(self, q_hat: np.ndarray, pelvis_orientation: np.ndarray) -> np.ndarray:
         """Joint torques that hold the robot's links against gravity (``joints`` order).
 
         ``pelvis_orientation`` is the IMU quaternion (w, x, y, z).
         """
-        w, x, y, z = pelvis_orientation
-        self._q[3:7] = (x, y, z, w)
-        self._q[self._iq] = q_hat
-        return pin.computeGeneralizedGravity(self.model, self.data, self._q)[self._iv].copy()
+        q = belief_configuration(self.model, self.joints, q_hat, pelvis_orientation)
+        return pin.computeGeneralizedGravity(self.model, self.data, q)[self._iv].copy()

@@ -54,5 +54,8 @@ def default_gains(joints: tuple[str, ...]) -> ImpedanceGains:
 
 def impedance_torque(q_set: np.ndarray, q_hat: np.ndarray, dq_hat: np.ndarray, kp: np.ndarray, kd: np.ndarray,
                      effort: np.ndarray) -> np.ndarray:
-    """τ = clip(K_p (q_d − q̂) − K_d q̂̇, −τ_max, τ_max) — a pure function of set point and joint-state belief."""
-    return np.clip(kp * (q_set - q_hat) - kd * dq_hat, -effort, effort)
+    """τ = clip(K_p (q_d − q̂) − K_d q̂̇, −τ_max, τ_max) — a pure function of set point and joint-state belief.
+
+    Array-generic: NumPy arrays in, NumPy out (the simulator loop); JAX arrays in, JAX out (the generative model).
+    """
+    return (kp * (q_set - q_hat) - kd * dq_hat).clip(-effort, effort)

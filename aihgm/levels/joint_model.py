@@ -22,9 +22,9 @@ import jax.numpy as jnp
 import numpy as np
 import pinocchio as pin
 
-from aihgm.body.pinocchio_model import load_pinocchio
+from aihgm.body.pinocchio_model import belief_configuration, joint_indices, load_pinocchio
 from aihgm.body.valkyrie_table import JOINT_DAMPING, JOINTS, NOMINAL_POSE
-from aihgm.components.impedance import default_gains
+from aihgm.components.impedance import default_gains, impedance_torque
 from aihgm.model import Continuous, GaussianPrior, Level, LinearGaussianLikelihood, LinearGaussianTransition
 from aihgm.model.policies import ComponentPolicy
 
@@ -37,18 +37,16 @@ class ImpedanceReflex:
 
     def __call__(self, belief, context):
         n = self.kp.shape[0]
-        q, dq = belief["x"][:n], belief["x"][n:]
-        return jnp.clip(self.kp * (context["q_set"] - q) - self.kd * dq, -self.effort, self.effort)
+        x = jnp.asarray(belief["x"])
+        return impedance_torque(jnp.asarray(context["q_set"]), x[:n], x[n:], self.kp, self.kd, self.effort)
 
 
 def joint_inertia(joints: tuple[str, ...]) -> np.ndarray:
     """Diagonal of the joint-space inertia (with rotor armature) at the nominal pose, from Pinocchio's CRBA."""
     model, data = load_pinocchio()
-    q = pin.neutral(model)
-    for name, angle in NOMINAL_POSE.items():
-        q[model.idx_qs[model.getJointId(name)]] = angle
+    q = belief_configuration(model, tuple(NOMINAL_POSE), list(NOMINAL_POSE.values()))
     inertia = pin.crba(model, data, q)
-    return np.array([inertia[i, i] for i in (model.idx_vs[model.getJointId(n)] for n in joints)])
+    return np.array([inertia[i, i] for i in joint_indices(model, joints)[1]])
 
 
 def joint_level(joints: tuple[str, ...], dt: float = 0.002, encoder_noise: float = 1e-3, torque_precision: float = 1e2,

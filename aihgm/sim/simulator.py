@@ -42,6 +42,7 @@ class Simulator:
         self.model, self.data = world.compile()
         self.rng = np.random.default_rng(seed)
         self.encoder_noise = float(world.encoder_noise if encoder_noise is None else encoder_noise)
+        self.velocity_noise = float(world.velocity_noise)
         names = {self.model.joint(i).name for i in range(self.model.njnt)}
         self.joints: tuple[str, ...] = tuple(n for n in JOINT_NAMES if n in names)
         self._qpos = np.array([self.model.joint(n).qposadr[0] for n in self.joints])
@@ -76,6 +77,21 @@ class Simulator:
         robot_low, _ = self._robot_extent()
         base[2] = -robot_low + 0.001
         mujoco.mj_forward(self.model, self.data)
+        for _ in range(5):  # standing on something above the floor (a plate, a ramp): lift clear of it
+            depth = self._robot_penetration()
+            if depth <= 0.0:
+                break
+            base[2] += depth + 0.001
+            mujoco.mj_forward(self.model, self.data)
+
+    def _robot_penetration(self) -> float:
+        """Deepest overlap (m) between a robot geom and anything else, from the current contacts."""
+        root = self.model.body_rootid[self.model.geom_bodyid]
+        deepest = 0.0
+        for contact in self.data.contact[: self.data.ncon]:
+            if (root[contact.geom1] == self._pelvis) != (root[contact.geom2] == self._pelvis):
+                deepest = max(deepest, -contact.dist)
+        return deepest
 
     def _robot_extent(self) -> tuple[float, float]:
         return geometry_extent_z(self.model, self.data, root=self._pelvis)
@@ -88,10 +104,11 @@ class Simulator:
             raise KeyError(f"no sensor {name!r}; known: {', '.join(self._sensor)}") from None
 
     def sense_joints(self) -> tuple[np.ndarray, np.ndarray]:
-        """The joint encoders alone (positions with noise, velocities): what the 500 Hz joint level reads."""
-        d, noise = self.data, self.encoder_noise
-        q = d.qpos[self._qpos] + (self.rng.normal(0.0, noise, len(self.joints)) if noise > 0 else 0.0)
-        return q, d.qvel[self._qvel]
+        """Joint encoders and velocity sensors, each with its white noise: what the 500 Hz joint level reads."""
+        d, n = self.data, len(self.joints)
+        q = d.qpos[self._qpos] + (self.rng.normal(0.0, self.encoder_noise, n) if self.encoder_noise > 0 else 0.0)
+        dq = d.qvel[self._qvel] + (self.rng.normal(0.0, self.velocity_noise, n) if self.velocity_noise > 0 else 0.0)
+        return q, dq
 
     def sense(self) -> Proprioception:
         """Everything proprioceptive (the encoders drawn as in :meth:`sense_joints`), IMUs and foot force/torque."""

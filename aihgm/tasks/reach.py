@@ -2,18 +2,21 @@
 
 Stability level at 25 Hz (arms: minimum-jerk MPC + IK, gravity feedforward; legs and torso hold the nominal
 stance), joint level at 500 Hz (belief, impedance reflex, actuator). Targets are palm positions in the pelvis frame
-(x forward, y left, z up) by default; with ``--frame world`` they are converted once, at the start, with the pelvis
-pose the robot starts in. The robot first stands for 0.5 s, then reaches. Success: both hands within 2 cm of their
+(x forward, y left, z up) by default; with ``--frame world`` they are converted once, when the reach starts, with
+the pelvis pose the robot believes it has (its start place, leg kinematics and the IMU). IK and gravity
+compensation use the torso joints' belief. The robot first stands for 0.5 s, then reaches. Success: both hands within 2 cm of their
 targets within 3 s of the reach's start and held there to the end, without a fall. Writes ``reach.png`` (hand paths in Cartesian space and the arm joint angles, like the seed's
 Fig. S5).
 """
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
 
+from aihgm.body.pinocchio_model import belief_configuration, frame_positions, load_pinocchio
 from aihgm.body.valkyrie_table import NOMINAL_POSE
-from aihgm.components.arm_ik import SIDES
+from aihgm.components.arm_ik import SIDES, TORSO_JOINTS
 from aihgm.components.gravity import GravityCompensation
 from aihgm.components.reaching import ArmReacher
 from aihgm.levels.joint import JointLevel
@@ -24,6 +27,7 @@ from aihgm.worlds import build_world
 TOLERANCE_M, DEADLINE_S, REACH_TIME_S = 0.02, 3.0, 2.0
 SETTLE_S = 0.5  # the robot stands (arms at nominal) before the reach starts; times below count from the reach's start
 STABILITY_PERIOD = 20  # joint ticks per stability tick (500 Hz / 25 Hz)
+_PINOCCHIO = load_pinocchio()
 DEFAULT_TARGETS = {"right": (0.45, -0.25, 0.05), "left": (0.45, 0.25, 0.05)}
 
 
@@ -40,27 +44,40 @@ def parse_point(text: str | None, name: str) -> np.ndarray | None:
 
 
 def _pelvis_frame(sim: Simulator, point: np.ndarray) -> np.ndarray:
+    """Ground truth, for the summary's measurements only."""
     pelvis = sim.model.body("pelvis").id
     return sim.data.xmat[pelvis].reshape(3, 3).T @ (point - sim.data.xpos[pelvis])
+
+
+def _world_to_pelvis(sim: Simulator, joint_level: JointLevel, imu: np.ndarray, point: np.ndarray) -> np.ndarray:
+    """A world point in the pelvis frame as the robot believes it: its start place on the map (``world.start``),
+    its height above the soles from leg kinematics of the joint belief, its orientation from the pelvis IMU."""
+    model, data = _PINOCCHIO
+    q = belief_configuration(model, sim.joints, joint_level.q_hat, imu)
+    soles = frame_positions(model, data, q, [f"{side}_sole_centre" for side in sim.sides])
+    rotation = np.zeros(9)
+    mujoco.mju_quat2Mat(rotation, imu)
+    x, y, _ = sim.world.start
+    pelvis = np.array([x, y, -min(p[2] for p in soles.values())])
+    return rotation.reshape(3, 3).T @ (np.asarray(point, float) - pelvis)
 
 
 def run(seed: int = 0, duration: float | None = None, perturbations=(), out_dir=None, video=None, extra=None) -> dict:
     extra = extra or {}
     given = {side: parse_point(extra.get(side), side) for side in SIDES}
     planner = extra.get("planner") or "mpc"
+    in_world_frame = extra.get("frame", "pelvis") == "world"
     sim = Simulator(build_world("flat", list(perturbations)), seed=seed)
-    if extra.get("frame", "pelvis") == "world":
-        given = {side: None if t is None else _pelvis_frame(sim, t) for side, t in given.items()}
-    targets = {side: DEFAULT_TARGETS[side] if t is None else t for side, t in given.items()}  # defaults: pelvis frame
     duration = 5.0 if duration is None else duration
     if duration <= SETTLE_S + 0.2:
         raise ValueError(f"reach: --duration must exceed {SETTLE_S + 0.2} s (the robot first stands {SETTLE_S} s), got {duration}")
     episode = Episode("reach", sim, seed, duration, out_dir, video)
-    joint_level = JointLevel(sim.joints, sim.effort)
+    joint_level = JointLevel.for_simulator(sim)
     gravity = GravityCompensation(sim.joints)
     reacher = ArmReacher(planner=planner)
     arm_index = np.array([sim.joints.index(n) for n in reacher.joints])
-    torso = {n: NOMINAL_POSE[n] for n in ("torsoYaw", "torsoPitch", "torsoRoll")}
+    torso_index = {n: sim.joints.index(n) for n in TORSO_JOINTS}
+    targets = {}
     q_set = np.array([NOMINAL_POSE[n] for n in sim.joints])
     feedforward = np.zeros(len(sim.joints))
     hands, joints_log, times = [], [], []
@@ -68,8 +85,13 @@ def run(seed: int = 0, duration: float | None = None, perturbations=(), out_dir=
         q_measured, dq_measured = sim.sense_joints()
         if tick % STABILITY_PERIOD == 0 and joint_level.q_hat is not None:
             feedforward[arm_index] = gravity.torques(joint_level.q_hat, sim.sensor("pelvis_imu:orientation"))[arm_index]
+            torso = {n: float(joint_level.q_hat[i]) for n, i in torso_index.items()}
             if sim.time >= SETTLE_S - 1e-9:
                 if reacher.target is None:
+                    imu = sim.sensor("pelvis_imu:orientation")
+                    if in_world_frame:
+                        given = {side: None if t is None else _world_to_pelvis(sim, joint_level, imu, t) for side, t in given.items()}
+                    targets = {side: DEFAULT_TARGETS[side] if t is None else t for side, t in given.items()}
                     reacher.start(joint_level.q_hat[arm_index], targets, REACH_TIME_S, torso, now=sim.time)
                 q_set[arm_index] = reacher.update(sim.time, torso)
                 times.append(sim.time - SETTLE_S)

@@ -20,7 +20,7 @@ def run(seed: int = 0, duration: float | None = None, perturbations=(), out_dir=
     world = build_world("flat", list(perturbations))
     sim = Simulator(world, seed=seed)
     episode = Episode("stand", sim, seed, 10.0 if duration is None else duration, out_dir, video)
-    joint_level = JointLevel(sim.joints, sim.effort, dt=sim.dt)
+    joint_level = JointLevel.for_simulator(sim)
     q_set = np.array([NOMINAL_POSE[name] for name in sim.joints])
     for _ in episode.progress():
         sim.step(joint_level.step(*sim.sense_joints(), q_set))

@@ -25,6 +25,7 @@ def build_world(name: str, perturbations: list[str | Perturbation] = ()) -> Worl
     for p in parsed:
         if p.name == "noise":
             world.encoder_noise = float(p.value)
+            world.velocity_noise = float(p.options.get("velocity", world.velocity_noise))
     return world
 
 

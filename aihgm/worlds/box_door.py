@@ -19,6 +19,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from aihgm.body.valkyrie_mjcf import WORLD_CONAFFINITY, WORLD_CONTYPE
 from aihgm.worlds.mechanisms import ButtonDoor
 from aihgm.worlds.perturbations import Layout, Perturbation, apply_to_spec, robot_spec
 from aihgm.worlds.scene import add_button, add_floor, add_free_box, add_static_box, add_table
@@ -43,7 +44,7 @@ def _add_wall_and_door(spec: mujoco.MjSpec) -> None:
     hinge.damping = np.array([20.0, 0.0, 0.0])
     leaf = door.add_geom(name="door_leaf", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.025, DOOR_WIDTH / 2 - 0.01, DOOR_HEIGHT / 2],
                          pos=[0, DOOR_WIDTH / 2, DOOR_HEIGHT / 2], mass=20.0, rgba=[0.45, 0.3, 0.2, 1])
-    leaf.contype, leaf.conaffinity = 1, 3
+    leaf.contype, leaf.conaffinity = WORLD_CONTYPE, WORLD_CONAFFINITY
     spec.add_actuator(name="door_motor", target="door_hinge", trntype=mujoco.mjtTrn.mjTRN_JOINT,
                       gaintype=mujoco.mjtGain.mjGAIN_FIXED, biastype=mujoco.mjtBias.mjBIAS_AFFINE,
                       gainprm=[2000.0] + [0] * 9, biasprm=[0, -2000.0, -300.0] + [0] * 7)

@@ -4,7 +4,8 @@ Both belts run along −y in front of the robot (which starts at the origin faci
 0.5 m wide: belt 1 from y = +2.0 to +0.3 (running from the start, carrying the box to an end stop), belt 2 from
 y = −0.3 to −2.3 (stopped until its button, on a 0.9 m post at (0.55, −0.55), is pressed).
 The button sits on top of the post and is pressed downwards. A belt is a row of rollers (radius 0.04 m, every 0.1 m) on hinges turned by velocity motors at speed/radius: the
-box rides on a moving surface by friction, nothing is teleported.
+box rides on a moving surface by friction, nothing is teleported. Perturbations: the glass plate lies under the
+robot's feet (the task is done standing and turning), obstacles beside the belts.
 """
 
 from __future__ import annotations

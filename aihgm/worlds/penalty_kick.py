@@ -2,7 +2,8 @@
 
 The robot starts at the origin facing +x; the spot is at (1.0, 0) and the goal line at x = 12.0 (posts at
 y = ±3.66, inner edges). The ball (0.43 kg, radius 0.11 m) rolls with condim 6 (torsional and rolling
-friction). A goal is scored when the whole ball has crossed the line between the posts and under the bar.
+friction). The glass plate covers the run-up, from under the start to just short of the ball. A goal is scored
+when the whole ball has crossed the line between the posts and under the bar.
 """
 
 from __future__ import annotations

@@ -6,7 +6,8 @@
     incline=DEG            an up-then-down ramp of two planks pitched ±DEG
     glass=MU               a low-friction plate (default MU 0.3) in the path
     amputate=right|left    the foot removed: the shank stump touches the ground
-    noise=SIGMA            joint encoder noise, standard deviation in rad (default world value 0.001)
+    noise=SIGMA[,velocity=SIGMA_V]  joint encoder noise, standard deviation in rad (world default 0.001), and
+                           of the joint velocity sensors in rad/s (world default 0.01)
 
 Everything is found by name, never by index: amputation deletes bodies, joints, sensors and actuators.
 """
@@ -87,6 +88,15 @@ def parse_perturbation(text: str) -> Perturbation:
         if options:
             raise ValueError(f"perturbation 'push': unknown options {sorted(options)}; known: from, at")
         return Perturbation("push", impulse, {"from": side, "at": at})
+    if name == "noise":
+        sigma = _number(name, value)
+        velocity = _number("noise velocity", options.pop("velocity", None), 0.01)
+        if options:
+            raise ValueError(f"perturbation 'noise': unknown options {sorted(options)}; known: velocity")
+        if not 0 <= sigma <= 0.1 or not 0 <= velocity <= 1.0:
+            raise ValueError(f"perturbation 'noise': encoder noise must be in [0, 0.1] rad and velocity noise in [0, 1] rad/s, "
+                             f"got {sigma} and {velocity}")
+        return Perturbation("noise", sigma, {"velocity": velocity})
     if options:
         raise ValueError(f"perturbation {name!r} takes no options, got {sorted(options)}")
     if name == "incline":
@@ -99,11 +109,6 @@ def parse_perturbation(text: str) -> Perturbation:
         if not 0 < mu <= 2:
             raise ValueError(f"perturbation 'glass': friction must be in (0, 2], got {mu}")
         return Perturbation("glass", mu)
-    if name == "noise":
-        sigma = _number(name, value)
-        if not 0 <= sigma <= 0.1:
-            raise ValueError(f"perturbation 'noise': encoder noise must be in [0, 0.1] rad, got {sigma}")
-        return Perturbation("noise", sigma)
     if name == "amputate":
         if value not in ("right", "left"):
             raise ValueError(f"perturbation 'amputate': choose right or left, got {value!r}")

@@ -12,6 +12,7 @@ import numpy as np
 from aihgm.body.valkyrie_mjcf import ROBOT_CONTYPE, WORLD_CONAFFINITY, WORLD_CONTYPE
 
 FLOOR_FRICTION = 1.5  # the paper's foot/ground friction
+PRELOAD_M = 0.01  # button spring compression at rest
 
 
 def _world_contact(geom, friction=None):
@@ -69,13 +70,15 @@ def add_table(spec: mujoco.MjSpec, name: str, centre_xy, top_size=(1.2, 1.4), he
 def add_button(parent, name: str, pos, normal_axis: str = "x", direction: float = -1.0, stiffness: float = 300.0):
     """A spring-loaded push button: a small box on a slide joint that a hand pushes in.
 
-    The button sticks out of its mount along ``direction``·axis; pushing it in moves the slide joint positive. A
-    mechanism reads the joint to decide whether it is pressed.
+    The button sticks out of its mount along ``direction``·axis; pushing it in moves the slide joint positive. The
+    spring is preloaded against the joint's limit (``PRELOAD_M`` of compression: 3 N at 300 N/m), so the button rests
+    at 0 whatever its orientation and only a deliberate push moves it. A mechanism reads the joint to decide
+    whether it is pressed.
     """
     axis = {"x": [1, 0, 0], "y": [0, 1, 0], "z": [0, 0, 1]}[normal_axis]
     body = parent.add_body(name=name, pos=list(pos))
     joint = body.add_joint(name=f"{name}_slide", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[-direction * a for a in axis],
-                           range=[0.0, 0.02], stiffness=stiffness)
+                           range=[0.0, 0.02], stiffness=stiffness, springref=-PRELOAD_M)
     joint.limited = mujoco.mjtLimited.mjLIMITED_TRUE
     joint.damping = np.array([5.0, 0.0, 0.0])
     size = [0.02 if a else 0.05 for a in axis]

@@ -21,6 +21,7 @@ class World:
     mechanisms: list[Mechanism] = field(default_factory=list)
     perturbations: list[Perturbation] = field(default_factory=list)
     encoder_noise: float = 1e-3  # rad, standard deviation of the joint encoders' white noise (``noise=SIGMA``)
+    velocity_noise: float = 0.01  # rad/s, of the joint velocity sensors (``noise=SIGMA,velocity=SIGMA_V``)
 
     def compile(self) -> tuple[mujoco.MjModel, mujoco.MjData]:
         model = self.spec.compile()

@@ -28,7 +28,7 @@ def test_raw_mj_step(benchmark, sim):
 
 @pytest.mark.benchmark(group="500 Hz tick")
 def test_joint_level_tick(benchmark, sim):
-    level = JointLevel(sim.joints, sim.effort)
+    level = JointLevel.for_simulator(sim)
     q_set = np.array([NOMINAL_POSE[n] for n in sim.joints])
 
     def tick():

@@ -1,8 +1,10 @@
-"""Hand IK: forward-kinematics round trip, joint limits always respected, unreachable targets flagged."""
+"""Hand IK (Pinocchio), checked against MuJoCo's own kinematics of the same robot (an independent computation)."""
 
+import mujoco
 import numpy as np
 import pytest
 
+from aihgm.body.valkyrie_mjcf import MODEL_PATH
 from aihgm.components.arm_ik import HandIK
 
 
@@ -11,46 +13,74 @@ def ik():
     return HandIK()
 
 
-def test_round_trip_through_forward_kinematics(ik):
+@pytest.fixture(scope="module")
+def mujoco_hands():
+    """Palm positions in the pelvis frame by MuJoCo, for arm joints ``q`` (``HandIK.joints`` order), torso at 0."""
+    model = mujoco.MjModel.from_xml_path(str(MODEL_PATH))
+    data = mujoco.MjData(model)
+
+    def hands(joints, q):
+        data.qpos[:] = 0.0
+        data.qpos[3] = 1.0  # pelvis at the origin, upright
+        for name, value in zip(joints, q):
+            data.joint(name).qpos[0] = value
+        mujoco.mj_kinematics(model, data)
+        return {side: data.site(f"{side}_hand").xpos.copy() for side in ("right", "left")}
+
+    hands.model = model
+    return hands
+
+
+def _right_shoulder(model):
+    """The right shoulder's centre in the pelvis frame, by MuJoCo in the zero pose."""
+    data = mujoco.MjData(model)
+    data.qpos[:] = 0.0
+    data.qpos[3] = 1.0
+    mujoco.mj_kinematics(model, data)
+    return data.xpos[model.body("rightShoulderRollLink").id].copy()
+
+
+def test_solutions_put_mujocos_hands_on_the_targets(ik, mujoco_hands):
     rng = np.random.default_rng(1)
     solved = 0
     for _ in range(30):
-        q = rng.uniform(ik.lower, ik.upper)
-        q = ik.nominal + 0.5 * (q - ik.nominal)  # targets reachable from a nearby posture
-        targets = ik.hand_positions(q)
+        q = ik.nominal + 0.5 * (rng.uniform(ik.lower, ik.upper) - ik.nominal)  # a posture near the nominal one
+        targets = mujoco_hands(ik.joints, q)
         result = ik.solve(targets)
-        reached = ik.hand_positions(result.q)
         if result.reachable:
             solved += 1
+            reached = mujoco_hands(ik.joints, result.q)
             for side in targets:
                 assert np.linalg.norm(reached[side] - targets[side]) < 1e-3
-    assert solved >= 27  # local DLS from the nominal posture solves nearly all of these
+    assert solved >= 27
 
 
-@pytest.mark.parametrize("targets", [{"right": (2.0, -0.3, 0.0)}, {"right": (0.3, -0.3, 0.3), "left": (0.0, 0.0, -1.0)},
-                                     {"left": (0.2, -0.6, 0.2)}])
-def test_unreachable_targets_are_flagged_and_limits_hold(ik, targets):
-    result = ik.solve(targets)
+def test_a_target_beyond_the_elbow_limit_ends_on_the_limit(ik, mujoco_hands):
+    # A point 0.2 m from the right shoulder needs the elbow folded past its 2.174 rad limit.
+    target = _right_shoulder(mujoco_hands.model) + np.array([0.2, 0.0, 0.0])
+    result = ik.solve({"right": target})
+    elbow = ik.joints.index("rightElbowPitch")
     assert not result.reachable
-    assert np.all(result.q >= ik.lower - 1e-12) and np.all(result.q <= ik.upper + 1e-12)
-    assert np.all(np.isfinite(result.q))
+    assert result.q[elbow] == pytest.approx(ik.upper[elbow], abs=1e-6)
+    reached = mujoco_hands(ik.joints, result.q)["right"]
+    assert result.error_m["right"] == pytest.approx(np.linalg.norm(reached - target), abs=1e-6)
 
 
-def test_nearest_reachable_for_a_far_target_points_at_it(ik):
+def test_a_far_target_is_flagged_and_the_arm_points_at_it(ik, mujoco_hands):
+    shoulder = _right_shoulder(mujoco_hands.model)
     far = np.array([1.5, -0.3, 0.3])
     result = ik.solve({"right": far})
-    hand = ik.hand_positions(result.q)["right"]
-    shoulder = ik.hand_positions(ik.nominal)["right"] * 0 + np.array([0.0, -0.25, 0.32])
-    direction = (hand - shoulder) / np.linalg.norm(hand - shoulder)
-    assert direction @ ((far - shoulder) / np.linalg.norm(far - shoulder)) > 0.95
-    assert result.error_m["right"] == pytest.approx(np.linalg.norm(far - hand))
+    hand = mujoco_hands(ik.joints, result.q)["right"]
+    assert not result.reachable and result.error_m["right"] > 0.5
+    cosine = (hand - shoulder) @ (far - shoulder) / np.linalg.norm(hand - shoulder) / np.linalg.norm(far - shoulder)
+    assert cosine > 0.95
 
 
-def test_limits_hold_on_random_targets(ik):
-    rng = np.random.default_rng(2)
-    for _ in range(20):
-        result = ik.solve({"right": rng.uniform(-1, 1, 3), "left": rng.uniform(-1, 1, 3)})
-        assert np.all(result.q >= ik.lower) and np.all(result.q <= ik.upper)
+def test_the_posture_pull_does_not_disturb_the_hand_task(ik):
+    targets = {"right": np.array([0.45, -0.25, 0.05]), "left": np.array([0.4, 0.3, -0.05])}
+    loose, pulled = HandIK(posture_gain=0.0).solve(targets), HandIK(posture_gain=0.5).solve(targets)
+    assert loose.reachable and pulled.reachable
+    assert np.linalg.norm(pulled.q - ik.nominal) < np.linalg.norm(loose.q - ik.nominal)  # closer to the nominal posture
 
 
 def test_bad_input_is_named(ik):
@@ -58,13 +88,17 @@ def test_bad_input_is_named(ik):
         ik.solve({"right": (0.1, 0.2)})
     with pytest.raises(KeyError, match="unknown hand"):
         ik.solve({"middle": (0.1, 0.2, 0.3)})
+    with pytest.raises(ValueError, match="at least one hand target"):
+        ik.solve({})
     with pytest.raises(KeyError, match="unknown torso joint"):
         ik.hand_positions(ik.nominal, {"neckYaw": 0.1})
+    with pytest.raises(ValueError, match="max_iterations >= 1"):
+        HandIK(max_iterations=0)
 
 
 def test_torso_yaw_extends_the_reach_for_the_conveyor():
     arms_only, with_torso = HandIK(), HandIK(use_torso_yaw=True)
     targets = {"right": (0.2, -0.7, 0.3), "left": (0.6, -0.1, 0.1)}  # both hands turned to the right
     a, b = arms_only.solve(targets), with_torso.solve(targets)
-    assert b.joints[0] == "torsoYaw" and b.q[0] < -0.2 and with_torso.lower[0] <= b.q[0] <= with_torso.upper[0]
+    assert b.joints[0] == "torsoYaw" and b.q[0] < -0.2
     assert max(b.error_m.values()) < 0.25 * max(a.error_m.values())

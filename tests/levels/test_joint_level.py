@@ -5,7 +5,7 @@ import pytest
 
 from aihgm.body.valkyrie_table import NOMINAL_POSE
 from aihgm.components.gravity import GravityCompensation
-from aihgm.levels.joint import JointLevel
+from aihgm.levels.joint import ACCELERATION_STD, JointLevel, steady_state_gain
 from aihgm.sim.simulator import Simulator
 from aihgm.worlds import build_world
 
@@ -14,7 +14,7 @@ ARM_JOINTS = [f"{side}{j}" for side in ("right", "left") for j in ("ShoulderPitc
 
 def step_response(joint: str, step: float = 0.2, seconds: float = 1.5):
     sim = Simulator(build_world("flat"), seed=1, encoder_noise=1e-3)
-    level, gravity = JointLevel(sim.joints, sim.effort), GravityCompensation(sim.joints)
+    level, gravity = JointLevel.for_simulator(sim), GravityCompensation(sim.joints)
     q_set = np.array([NOMINAL_POSE[n] for n in sim.joints])
     arms = np.array([sim.joints.index(n) for n in ARM_JOINTS])
     i, start = sim.joints.index(joint), 250
@@ -44,16 +44,46 @@ def test_arm_step_settles_within_0p3s_with_little_overshoot(joint):
 
 
 def test_belief_filters_encoder_noise():
-    sim = Simulator(build_world("flat"), seed=4, encoder_noise=5e-3)
-    level = JointLevel(sim.joints, sim.effort)
+    sim = Simulator(build_world("flat", ["noise=0.005,velocity=0.01"]), seed=4)
+    level = JointLevel.for_simulator(sim)
+    assert 0.0 < level.encoder_gain < 0.2
     q_set = np.array([NOMINAL_POSE[n] for n in sim.joints])
     raw, filtered = [], []
     for _ in range(1000):
-        sensed, truth = sim.sense(), sim.joint_positions()
-        torque = level.step(sensed.q, sensed.dq, q_set)
-        raw.append(sensed.q - truth), filtered.append(level.q_hat - truth)
+        truth = sim.joint_positions()
+        q, dq = sim.sense_joints()
+        torque = level.step(q, dq, q_set)
+        raw.append(q - truth), filtered.append(level.q_hat - truth)
         sim.step(torque)
-    assert np.std(filtered[100:]) < 0.6 * np.std(raw[100:])
+    assert np.std(filtered[100:]) < 0.3 * np.std(raw[100:])
+
+
+def test_steady_state_gain_is_the_fixed_point_of_the_riccati_recursion():
+    sigma_y, sigma_v, dt = 2e-3, 0.02, 0.002
+    gain = steady_state_gain(sigma_y, sigma_v, dt)
+    process = (dt * sigma_v) ** 2 + (0.5 * dt**2 * ACCELERATION_STD) ** 2
+    variance = 1.0
+    for _ in range(20000):  # iterate the scalar Kalman filter to convergence
+        prior = variance + process
+        k = prior / (prior + sigma_y**2)
+        variance = (1 - k) * prior
+    assert gain == pytest.approx(k, rel=1e-9)
+    assert steady_state_gain(0.0, 0.01, dt) == 1.0
+
+
+def test_reflex_equals_the_generative_models_policy_mean():
+    from aihgm.levels.joint_model import ImpedanceReflex
+    from aihgm.components.impedance import default_gains
+
+    joints = tuple(ARM_JOINTS[:4])
+    effort = np.array([190.0, 190.0, 65.0, 65.0])
+    level = JointLevel(joints, effort)
+    rng = np.random.default_rng(0)
+    q, dq, q_set = rng.normal(0, 0.5, 4), rng.normal(0, 2, 4), rng.normal(0, 0.5, 4)
+    level.update_belief(q, dq)
+    gains = default_gains(joints)
+    mean = ImpedanceReflex(gains.kp, gains.kd, effort)({"x": np.concatenate([q, dq])}, {"q_set": q_set})
+    np.testing.assert_allclose(level.reflex(q_set), np.asarray(mean), rtol=1e-6)
 
 
 def test_actuator_lag_and_clipping():
@@ -63,5 +93,5 @@ def test_actuator_lag_and_clipping():
     for _ in range(100):
         torque = level.step(np.array([0.0]), np.array([0.0]), np.array([1.0]))
     assert torque[0] == pytest.approx(65.0)  # the effort limit
-    with pytest.raises(ValueError, match="encoder_gain"):
-        JointLevel(("rightElbowPitch",), np.array([65.0]), encoder_gain=0.0)
+    with pytest.raises(ValueError, match="noise levels must be >= 0"):
+        JointLevel(("rightElbowPitch",), np.array([65.0]), encoder_noise=-1.0)

@@ -27,10 +27,13 @@ def test_same_seed_same_numbers(tmp_path):
 
 
 def test_amputated_robot_runs_and_reports_its_fall(tmp_path):
-    summary = run_task("stand", seed=0, duration=5.0, perturbations=["amputate=right"], out_dir=str(tmp_path))
-    assert summary["joints_actuated"] == 22 and summary["perturbations"] == [{"name": "amputate", "value": "right"}]
-    assert summary["fell"] == (summary["min_pelvis_height_m"] < 0.8 or summary["fell_at_s"] is not None)
-    assert summary["success"] == (not summary["fell"] and summary["min_pelvis_height_m"] >= 1.0)
+    # Measured: standing on one foot and a stump under the joint level alone, the robot falls within 3 s, while
+    # its intact twin stands; the summary must say so (the stability level's balance is what would save it).
+    amputated = run_task("stand", seed=0, duration=5.0, perturbations=["amputate=right"], out_dir=str(tmp_path / "a"))
+    intact = run_task("stand", seed=0, duration=5.0, out_dir=str(tmp_path / "b"))
+    assert amputated["joints_actuated"] == 22 and amputated["perturbations"] == [{"name": "amputate", "value": "right"}]
+    assert amputated["fell"] and amputated["fell_at_s"] < 3.0 and not amputated["success"]
+    assert not intact["fell"] and intact["success"]
 
 
 def test_cli_json_is_one_object_on_stdout(tmp_path):

@@ -4,6 +4,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from aihgm.body import geometry_extent_z
 from aihgm.body.valkyrie_table import NOMINAL_POSE
 from aihgm.components.impedance import default_gains, impedance_torque
 from aihgm.sim.simulator import Simulator
@@ -29,11 +30,14 @@ def stand(sim: Simulator, seconds: float) -> None:
 @pytest.mark.parametrize("perturbation", [None, *PERTURBATIONS])
 def test_world_compiles_and_steps(world, perturbation):
     sim = Simulator(build_world(world, [perturbation] if perturbation else []))
+    pelvis = sim.model.body("pelvis").id
+    assert sim._robot_penetration() == 0.0  # the start pose overlaps nothing (floor, plates, ramps, furniture)
+    assert geometry_extent_z(sim.model, sim.data, root=pelvis)[0] >= -1e-9
     for _ in range(50):
         sim.step(np.zeros(len(sim.joints)))
     assert np.all(np.isfinite(sim.data.qpos))
-    robot_low = min(sim.data.geom_xpos[g][2] for g in range(sim.model.ngeom) if sim.model.body_rootid[sim.model.geom_bodyid[g]] == 1)
-    assert robot_low > -0.05  # nothing of the robot sinks through the ground
+    worst = max([-c.dist for c in sim.data.contact[: sim.data.ncon]], default=0.0)
+    assert worst < 0.01  # contacts stay shallow: nothing of the robot sinks through the ground
 
 
 @pytest.mark.parametrize("text, message", [
@@ -202,3 +206,14 @@ def test_encoder_noise_is_a_world_parameter():
     assert errors.std() == pytest.approx(0.01, rel=0.05)
     quiet = Simulator(build_world("flat", ["noise=0"]))
     assert np.array_equal(quiet.sense().q, quiet.joint_positions())
+
+
+def test_conveyor_button_rests_unpressed_and_needs_a_deliberate_push():
+    sim = Simulator(build_world("conveyor"))
+    stand(sim, 1.0)
+    assert sim.data.joint("belt2_button_slide").qpos[0] < 0.001 and not sim.mechanism_status()["belt2_running"]
+    button = sim.model.body("belt2_button").id
+    for _ in range(250):
+        sim.data.xfrc_applied[button, 2] = -2.0  # a resting hand's weight (test probe): below the 3 N preload
+        stand(sim, sim.dt)
+    assert not sim.mechanism_status()["belt2_running"]
