@@ -58,7 +58,8 @@ class Plan:
     each segment, :math:`(a_{k+1} - a_k)/h_k` (the exact jerk within a segment is a quadratic, see
     :meth:`sample`); ``axis_cost``: :math:`\\int u^2 dt` per axis, ``cost`` their sum; ``active_bounds``:
     ``(n+1, m, 3)`` which (p, v, a) bounds hold with equality at which knot; ``constrained_axes``: axes that went
-    through the QP; ``solver``: ``"closed_form"``, ``"active_set"`` or the CasADi plugin used.
+    through the QP; ``solver``: ``"closed_form"``, or the solvers the constrained axes used, joined by ``+``
+    (``"active_set"``, a CasADi plugin, or ``"active_set+qpoases"`` when one axis fell back).
     """
 
     times: np.ndarray
@@ -246,7 +247,7 @@ class MinimumJerkMPC:
         grid = self._grid(time_to_go)
         X = np.einsum("kij,mj->kmi", grid.F, x0) + np.einsum("kij,mj->kmi", grid.G, x1)
         X[0], X[-1] = x0, x1
-        solver, iterations, constrained = "closed_form", 0, ()
+        used, iterations, constrained = set(), 0, ()
         if grid.n > 1:
             inner = X[1:-1]
             viol = ((inner < lo - _ATOL) | (inner > hi + _ATOL)).any(axis=(0, 2))
@@ -263,12 +264,13 @@ class MinimumJerkMPC:
                     if ok:
                         delta = np.clip(delta, lo_s, hi_s)
                         self._warm[a] = active
-                        solver = "active_set"
+                        used.add("active_set")
                     else:
                         delta = None
                 if delta is None:
                     plugin = "qpoases" if self.qp_solver == "active_set" else self.qp_solver
-                    delta, solver = self._casadi_solve(grid, lo_s, hi_s, plugin), plugin
+                    delta = self._casadi_solve(grid, lo_s, hi_s, plugin)
+                    used.add(plugin)
                     self._warm.pop(a, None)
                 iterations += it
                 X[1:-1, a, :] = (zf + delta).reshape(grid.n - 1, 3) / scale
@@ -279,7 +281,7 @@ class MinimumJerkMPC:
         axis_cost = segment_costs(X[:-1], X[1:], grid.h[:, None]).sum(axis=0)
         return Plan(times=grid.times, positions=X[..., 0], velocities=X[..., 1], accelerations=X[..., 2],
                     jerk=np.diff(X[..., 2], axis=0) / grid.h[:, None], axis_cost=axis_cost, active_bounds=on,
-                    constrained_axes=constrained, solver=solver, iterations=iterations)
+                    constrained_axes=constrained, solver="+".join(sorted(used)) or "closed_form", iterations=iterations)
 
     def _warm_guess(self, axis, n):
         prev = self._warm.get(axis)

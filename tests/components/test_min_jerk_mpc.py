@@ -192,6 +192,9 @@ def test_box_qp_kkt_on_a_random_problem():
     scale = np.abs(lam).max()
     assert np.all(np.abs(lam[active == 0]) <= 1e-7 * scale)
     assert np.all(lam[active > 0] >= -1e-7 * scale) and np.all(lam[active < 0] <= 1e-7 * scale)
+    assert np.any(active != 0)  # the problem does bind
+    np.testing.assert_allclose(delta[active > 0], lo[active > 0], atol=1e-12)  # +1: on the lower bound
+    np.testing.assert_allclose(delta[active < 0], hi[active < 0], atol=1e-12)  # -1: on the upper bound
 
 
 def test_bench_quick_reports_both_formulations():
@@ -200,5 +203,6 @@ def test_bench_quick_reports_both_formulations():
     out = run(quick=True)
     for key in ("aihgm", "naive_opti"):
         assert {"median_ms", "p99_ms", "n"} <= set(out[key]) and out[key]["n"] > 0
-    assert out["speedup_median"] > 0 and 0 < out["problem"]["bounded_fraction"] < 1
+    assert out["speedup_median"] == round(out["naive_opti"]["median_ms"] / out["aihgm"]["median_ms"], 1)
+    assert 0 < out["problem"]["bounded_fraction"] < 1
     assert out["max_position_difference_m"] < 1e-6
