@@ -7,9 +7,17 @@ One idea per module; every function is pure JAX on unbatched arrays in pymdp's l
 - :mod:`~aihgm.messages.action` -- deterministic / stochastic action selection with precision alpha;
 - :mod:`~aihgm.messages.learning` -- Dirichlet learning of A and B;
 - :mod:`~aihgm.messages.gaussian` -- Kalman filtering, Laplace / predictive-coding updates, action as a gradient;
-- :mod:`~aihgm.messages.free_energy` -- variational free energy (complexity - accuracy) and prediction errors.
+- :mod:`~aihgm.messages.free_energy` -- variational free energy (complexity - accuracy) and prediction errors;
+- :mod:`~aihgm.messages.level_categorical` / :mod:`~aihgm.messages.level_gaussian` -- one level of a
+  :class:`~aihgm.model.HierarchicalModel` inverted at one tick (prior, posterior, read-outs, action);
+- :mod:`~aihgm.messages.hierarchy` -- the scheduler: every level on its own clock, descending priors and ascending
+  evidence, records per level and tick (:class:`~aihgm.messages.hierarchy.HierarchicalAgent`, ``rollout``).
 """
 
-from aihgm.messages import action, categorical, efe, free_energy, gaussian, learning
+from aihgm.messages import action, categorical, efe, free_energy, gaussian, hierarchy, learning
+from aihgm.messages.hierarchy import HierarchicalAgent, LevelOptions, OnlineAgent, on_own_clock, rollout
 
-__all__ = ["action", "categorical", "efe", "free_energy", "gaussian", "learning"]
+__all__ = [
+    "HierarchicalAgent", "LevelOptions", "OnlineAgent", "action", "categorical", "efe", "free_energy", "gaussian",
+    "hierarchy", "learning", "on_own_clock", "rollout",
+]
