@@ -139,7 +139,7 @@ def _plot(walk: WalkRun, episode: Episode) -> None:
     for ax, i, name in ((axes[0], 1, "sagittal (x)"), (axes[1], 2, "lateral (y)")):
         ax.plot(t, a[:, i], label="CoM (simulator)")
         ax.plot(t, a[:, i + 2], "--", label="CoM (estimate)")
-        ax.plot(t, a[:, i + 4], ":", label="CoM reference (LIPM)")
+        ax.plot(t, a[:, i + 4], ":", label="CoM reference (ZMP preview)")
         ax.set(ylabel="m", title=f"centre of mass, {name}")
         ax.legend(fontsize=7)
     axes[2].plot(t, a[:, 7], label="left hip pitch")

@@ -168,3 +168,80 @@ def test_estimator_tracks_ground_truth_while_standing():
             errors.append(np.linalg.norm(st.com - com))
         sim.step(impedance_torque(q_set, prop.q, prop.dq, gains.kp, gains.kd, sim.effort))
     assert max(errors) < 0.01
+
+
+# -- the ZMP-preview walker's pieces ------------------------------------------------------------------------------
+from aihgm.components.locomotion import gait  # noqa: E402
+from aihgm.components.locomotion.preview import PreviewController, cart_table  # noqa: E402
+from aihgm.components.locomotion.wbik import WholeBodyIK  # noqa: E402
+
+
+def test_preview_controller_tracks_a_stepping_zmp_reference():
+    """The cart-table ZMP follows a piecewise-linear reference (double supports of 0.15 s) and the CoM ends on it."""
+    dt, zc = 0.01, 0.9
+    pc = PreviewController(dt, zc, preview_time=1.6)
+    steps = [gait.Step("left", np.zeros(4), np.zeros(4), np.array([0.3 * k, 0.1 * (-1) ** k]), 2.2 + 0.85 * k,
+                       2.2 + 0.85 * k + 0.7) for k in range(6)]
+    knots = gait.zmp_knots(1.7, np.zeros(2), steps, np.array([1.5, 0.0]), 0.4)  # held at 0 before t = 1.7 s
+    times = dt * np.arange(1, 1200 + pc.horizon + 1)
+    ref = gait.sample(knots, times)
+    err = []
+    for k in range(1200):
+        pc.advance(ref[k:])
+        err.append(np.linalg.norm(pc.zmp - ref[k]))
+    # measured: 2.6 cm at the corners of the ramps, ~1 cm lag while advancing (the law has no integral action)
+    assert max(err) < 0.03 and np.mean(err) < 0.015
+    np.testing.assert_allclose(pc.com, [1.5, 0.0], atol=1e-3)
+    A, B, C = cart_table(dt, zc)
+    assert C[0, 2] == pytest.approx(-zc / 9.81)
+
+
+def test_zmp_knots_hold_the_stance_foot_and_end_between_the_feet():
+    st = gait.Step("right", np.zeros(4), np.array([0.3, -0.1, 0.0, 0.0]), np.array([0.0, 0.1]), 1.0, 1.7)
+    knots = gait.zmp_knots(0.5, np.zeros(2), [st], np.array([0.15, 0.0]), 0.4)
+    z = gait.sample(knots, np.array([0.5, 0.75, 1.0, 1.35, 1.7, 1.9, 2.1, 50.0]))
+    np.testing.assert_allclose(z[0], [0, 0])
+    np.testing.assert_allclose(z[1], [0, 0.05])  # halfway through the weight shift
+    np.testing.assert_allclose(z[2:5], [[0, 0.1]] * 3)  # held on the stance foot through the single support
+    np.testing.assert_allclose(z[6:], [[0.15, 0.0]] * 2)
+
+
+def test_swing_pose_leaves_and_lands_vertically_at_its_footholds():
+    st = gait.Step("left", np.array([0.0, 0.1, 0.0, 0.0]), np.array([0.3, 0.12, 0.02, 0.3]), np.zeros(2), 1.0, 1.7)
+    a, b = gait.swing_pose(st, 1.0, 0.08), gait.swing_pose(st, 1.7, 0.08)
+    np.testing.assert_allclose(a, st.start, atol=1e-12)
+    np.testing.assert_allclose(b, st.end, atol=1e-12)
+    early = gait.swing_pose(st, 1.0 + 0.1 * 0.7, 0.08)
+    np.testing.assert_allclose(early[[0, 1, 3]], st.start[[0, 1, 3]], atol=1e-12)  # lifting: no horizontal motion
+    assert early[2] > 0.0
+    mid = gait.swing_pose(st, 1.35, 0.08)
+    assert mid[2] == pytest.approx(0.02 + 0.08)
+
+
+def test_whole_body_ik_puts_the_real_com_and_soles_on_their_targets(kin):
+    """Targets from a perturbed configuration (computed by Pinocchio's forward kinematics) are reached again."""
+    import pinocchio as pin
+
+    rng = np.random.default_rng(3)
+    q_nom = np.array([NOMINAL_POSE[n] for n in JOINT_NAMES])
+    legs = [i for i, n in enumerate(JOINT_NAMES) if any(n.endswith(j) for j in ("HipYaw", "HipRoll", "HipPitch", "KneePitch", "AnklePitch", "AnkleRoll"))]
+    fixed = np.array([i for i in range(len(JOINT_NAMES)) if i not in legs])
+    m, d = kin.model, kin.data
+    for _ in range(3):
+        q_true = q_nom.copy()
+        q_true[legs] += rng.uniform(-0.1, 0.1, len(legs))
+        R_true = pin.rpy.rpyToMatrix(0.0, 0.0, rng.uniform(-0.5, 0.5))
+        full = kin.configuration(np.array([0.1, -0.05, 1.04]), R_true, q_true, out=pin.neutral(m))
+        pin.framesForwardKinematics(m, d, full)
+        soles = {s: (d.oMf[kin.sole[s]].translation.copy(), d.oMf[kin.sole[s]].rotation.copy()) for s in SIDES}
+        com = pin.centerOfMass(m, d, full).copy()
+        ik = WholeBodyIK(kin, iterations=30)
+        ik.seed(np.array([0.0, 0.0, 1.05]), np.eye(3), q_nom)
+        q = ik.solve(com[:2], 1.04, R_true, soles, q_nom, fixed)
+        sol = kin.configuration(*ik.pelvis, q, out=pin.neutral(m))
+        pin.framesForwardKinematics(m, d, sol)
+        for s in SIDES:
+            np.testing.assert_allclose(d.oMf[kin.sole[s]].translation, soles[s][0], atol=1e-5)
+            np.testing.assert_allclose(d.oMf[kin.sole[s]].rotation, soles[s][1], atol=1e-5)
+        np.testing.assert_allclose(pin.centerOfMass(m, d, sol)[:2], com[:2], atol=1e-5)
+        np.testing.assert_allclose(q[fixed], q_nom[fixed])

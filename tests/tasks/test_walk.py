@@ -5,14 +5,21 @@ import numpy as np
 from aihgm.tasks import walk
 
 
-def test_short_walk_steps_forward_and_reports(tmp_path):
-    summary = walk.run(seed=0, duration=3.0, out_dir=str(tmp_path), extra={"target": "1.5,0"})
-    assert not summary["fell"]
-    assert summary["steps"] >= 3
-    assert summary["final_pelvis"][0] > 0.15  # moved toward the target
+def test_short_walk_reaches_its_target_and_reports(tmp_path):
+    """A real walk: 1.5 m straight ahead, to success (pelvis within 0.25 m, standing), no fall, in under a minute."""
+    summary = walk.run(seed=0, out_dir=str(tmp_path), extra={"target": "1.5,0"})
+    assert summary["success"] and not summary["fell"]
+    assert summary["final_error_m"] < 0.15
+    assert summary["steps"] >= 4
+    assert summary["time_to_target_s"] < 10.0 and summary["mean_speed_m_s"] > 0.15
     for key in ("success", "time_to_target_s", "mean_speed_m_s", "final_error_m", "real_time_factor"):
         assert key in summary
     assert (tmp_path / "com_and_hip_pitch.png").exists() and (tmp_path / "summary.json").exists()
+
+
+def test_walk_with_a_turn_reaches_a_target_to_the_side(tmp_path):
+    summary = walk.run(seed=1, out_dir=str(tmp_path), extra={"target": "0.5,1.2"})
+    assert summary["success"] and not summary["fell"]
 
 
 def test_walker_estimate_follows_ground_truth_and_torques_stay_in_limits():

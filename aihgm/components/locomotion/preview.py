@@ -11,7 +11,9 @@ gives the LQR-with-preview law
     u_k = −K x_k + Σ_{j=1..N} f_j p^ref_{k+j},   K = (R + BᵀPB)⁻¹ BᵀPA,
     f_j = (R + BᵀPB)⁻¹ Bᵀ (A − BK)ᵀ^{j−1} Cᵀ Q,
 
-with P the solution of the discrete algebraic Riccati equation for the state cost CᵀQC. Both axes share the gains;
+with P the solution of the discrete algebraic Riccati equation for the state cost CᵀQC. The law is applied in
+coordinates relative to the last previewed reference point, so a truncated preview (Σ f_j ≠ K₀) cannot bias the CoM
+by an amount proportional to its absolute position. Both axes share the gains;
 the state of the two axes is one (3, 2) array. All functions are pure except :meth:`PreviewController.advance`,
 which updates the state it holds.
 """
@@ -71,6 +73,10 @@ class PreviewController:
 
     def advance(self, reference: np.ndarray) -> np.ndarray:
         """One sample with the ZMP reference ``reference[j]`` at k + 1 + j (shape (≥ horizon, 2)); returns the CoM."""
-        u = -self.K @ self.x + self.f @ reference[: self.horizon]
+        ref = reference[: self.horizon]
+        origin = ref[-1]  # translation invariance: the truncated preview (Σf ≠ K₀) would bias by the absolute position
+        rel = self.x.copy()
+        rel[0] -= origin
+        u = -self.K @ rel + self.f @ (ref - origin)
         self.x = self.A @ self.x + self.B @ u[None, :]
         return self.x[0].copy()
