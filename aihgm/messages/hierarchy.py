@@ -46,6 +46,7 @@ Friston et al. (2008), "DEM: a variational treatment of dynamic systems" (the xn
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Mapping
 from functools import partial
 from typing import Any
@@ -291,10 +292,19 @@ def _when(flag, fn, operand, held):
 
 
 # -- offline and online use ----------------------------------------------------------------------------------------
+_AGENTS: "weakref.WeakKeyDictionary[HierarchicalModel, HierarchicalAgent]" = weakref.WeakKeyDictionary()
+
+
 def _as_agent(model_or_agent, options=None):
+    """The agent itself, or one built for a model (cached per model without options, so jit reuses its compile)."""
     if isinstance(model_or_agent, HierarchicalAgent):
         return model_or_agent
-    return HierarchicalAgent(model_or_agent, options)
+    if options is not None:
+        return HierarchicalAgent(model_or_agent, options)
+    agent = _AGENTS.get(model_or_agent)
+    if agent is None:
+        agent = _AGENTS[model_or_agent] = HierarchicalAgent(model_or_agent)
+    return agent
 
 
 @partial(jax.jit, static_argnums=0)
