@@ -100,6 +100,12 @@ def write_md(results: dict) -> None:
         met = "yes" if len(rows) == spec["seeds"] and ok >= spec["need"] else ("no" if rows else "not run")
         lines.append(f"| {spec['label']} | {len(rows)} | {ok} | {need} | {met} | {np.mean(speeds):.2f} |" if speeds else
                      f"| {spec['label']} | {len(rows)} | {ok} | {need} | {met} | – |")
+    lines += ["", "Controller: ZMP preview control (cart-table, 1.6 s preview) + whole-body IK on the real CoM, swing leg solved",
+              "from the estimated pelvis, footholds re-anchored on leg odometry at each touchdown, DCM feedback 0.5 on the",
+              "commanded CoM; 0.70 s single / 0.15 s double support, steps ≤ 0.30 m. No step adjustment, no contact-timed",
+              "landing, no stump model yet: every push, incline, plate, obstacle and amputation trial falls at the first",
+              "disturbance (the amputated robot at ≈ 1 s, on its first weight shift onto the stump). Random-target failures",
+              "are targets 1–2 m behind: turning on the spot (≤ 0.42 rad per two steps) outlasts the 10 + 3·d s limit."]
     OUT_MD.write_text("\n".join(lines) + "\n")
 
 
