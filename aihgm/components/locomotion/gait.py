@@ -34,6 +34,26 @@ class Step:
     stance: np.ndarray  # (x, y) the supporting foot's sole centre (where the ZMP is held)
     t_lift: float
     t_land: float
+    v0: np.ndarray | None = None  # (ẋ, ẏ, ψ̇) at t_lift of a step re-targeted in the air (None: from rest)
+    airborne: bool = False  # the step starts mid-swing (a re-target): no lift phase, horizontal motion at once
+
+
+def retarget(step: Step, t: float, end, t_land: float, height: float, lift_fraction: float = 0.15) -> Step:
+    """The step re-aimed at ``end`` to land at ``t_land``, starting at time ``t`` from where its swing foot is then.
+
+    If the foot has not lifted yet, it is only the foothold and the landing time that change. Mid-swing, the new step
+    starts from the current swing pose and its horizontal velocity (so the reference stays continuous in position and
+    velocity), moves horizontally at once and lands vertically.
+    """
+    end = np.array(end, float)
+    if t <= step.t_lift:
+        return Step(step.side, step.start, end, step.stance, step.t_lift, t_land, step.v0, step.airborne)
+    dt = 1e-3
+    here = swing_pose(step, t, height, lift_fraction)
+    before = swing_pose(step, t - dt, height, lift_fraction)
+    v = (here - before) / dt
+    v[3] = ((here[3] - before[3] + np.pi) % (2 * np.pi) - np.pi) / dt
+    return Step(step.side, here, end, step.stance, t, t_land, v[[0, 1, 3]], True)
 
 
 def minimum_jerk(s):
@@ -53,15 +73,35 @@ def swing_pose(step: Step, t: float, height: float, lift_fraction: float = 0.15)
     T = step.t_land - step.t_lift
     s = (t - step.t_lift) / T
     m = lift_fraction
-    sh, _ = minimum_jerk((s - m) / (1 - 2 * m))
     a, b = step.start, step.end
+    dyaw = (b[3] - a[3] + np.pi) % (2 * np.pi) - np.pi
+    if step.airborne:  # a re-target: horizontal quintic from the current velocity, then the vertical landing
+        top = max(a[2], b[2] + 0.5 * height)
+        z = a[2] + minimum_jerk(s / 0.3)[0] * (top - a[2]) if s < 0.5 else \
+            top + minimum_jerk((s - 0.5) / 0.5)[0] * (b[2] - top)
+        p0 = np.array([a[0], a[1], 0.0])
+        p1 = np.array([b[0], b[1], dyaw])
+        v0 = np.zeros(3) if step.v0 is None else np.asarray(step.v0, float)
+        th = (1 - m) * T
+        tau = min(max(t - step.t_lift, 0.0), th)
+        c = _quintic_coefficients(p0, v0, p1, th)
+        h = p0 + v0 * tau + c[0] * tau**3 + c[1] * tau**4 + c[2] * tau**5
+        return np.array([h[0], h[1], z, a[3] + h[2]])
+    sh, _ = minimum_jerk((s - m) / (1 - 2 * m))
     top = max(a[2], b[2]) + height
     if s < 0.5:
         z = a[2] + minimum_jerk(s / 0.45)[0] * (top - a[2])
     else:
         z = top + minimum_jerk((s - 0.55) / 0.45)[0] * (b[2] - top)
-    dyaw = (b[3] - a[3] + np.pi) % (2 * np.pi) - np.pi
     return np.array([a[0] + sh * (b[0] - a[0]), a[1] + sh * (b[1] - a[1]), z, a[3] + sh * dyaw])
+
+
+def _quintic_coefficients(p0, v0, p1, T):
+    """c3, c4, c5 of p(τ) = p0 + v0 τ + c3 τ³ + c4 τ⁴ + c5 τ⁵ reaching p1 at rest (zero velocity, acceleration) at T."""
+    T = max(T, 1e-6)
+    A = np.array([[T**3, T**4, T**5], [3 * T**2, 4 * T**3, 5 * T**4], [6 * T, 12 * T**2, 20 * T**3]])
+    rhs = np.stack([p1 - p0 - v0 * T, -v0, np.zeros_like(p0)])
+    return np.linalg.solve(A, rhs)
 
 
 def zmp_knots(t0: float, zmp_now, steps: list[Step], final_midpoint, end_time: float) -> np.ndarray:

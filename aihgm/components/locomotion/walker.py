@@ -27,6 +27,7 @@ import pinocchio as pin
 from aihgm.body.valkyrie_table import JOINTS, NOMINAL_POSE
 from aihgm.components.impedance import default_gains
 from aihgm.components.locomotion import gait
+from aihgm.components.locomotion.com_plan import dcm_offset
 from aihgm.components.locomotion.estimator import BaseEstimator
 from aihgm.components.locomotion.footsteps import Foothold, StepLimits, next_footstep, other, rot, wrap
 from aihgm.components.locomotion.leg_ik import SIDES, LegIK, RobotKinematics, rpy_matrix, yaw_matrix
@@ -44,11 +45,30 @@ class WalkParams:
     pelvis_drop: float = 0.0  # m below the initial standing height
     gravity_ff: bool = True
     dcm_gain: float = 0.5  # commanded CoM shift per m of DCM error (estimate − reference)
-    step_gain: float = 0.0  # foothold shift per m of DCM error at the step's planning
-    step_adjust_max: float = 0.15  # m
+    dcm_feedback_max: float = 0.03  # m, the DCM feedback's shift of the commanded CoM is clipped here
+    # capture-point step adjustment (push recovery): when the DCM error exceeds ``recover_threshold`` the CoM
+    # reference restarts from the estimate, the swing (or next) step is re-aimed at where the DCM will be at its
+    # touchdown (less the nominal offset), landing no later than ``recover_swing_left`` from now, and the steps
+    # after it are re-planned with the shorter ``recover_ss_time``
+    recover: bool = True
+    recover_threshold: float = 0.075  # m, on the low-passed DCM error (normal walking stays below 0.055)
+    recover_reset_always: bool = True  # restart the CoM reference from the estimate at every re-aim of an event
+    recover_filter: float = 0.4  # the DCM error's low-pass weight per tick
+    recover_swing_left: float = 0.30  # s
+    recover_ss_time: float = 0.50  # s
+    recover_ds_time: float = 0.10  # s
+    recover_steps: int = 2  # steps after the re-aimed one that keep the short timing
+    reach_forward: float = 0.45  # m, reachable foothold relative to the stance foot (its frame)
+    reach_backward: float = 0.40
+    reach_width_min: float = 0.17  # no leg crossing
+    reach_width_max: float = 0.45
     ik_iterations: int = 2
     zmp_inward: float = 0.03  # m, single-support ZMP reference shifted from the sole centre toward the other foot
     zmp_forward: float = 0.0  # m, ... and forward
+    leg_damping: tuple = (("HipYaw", 40.0), ("HipRoll", 150.0), ("HipPitch", 150.0), ("KneePitch", 70.0))  # N·m·s/rad
+    early_touchdown: bool = True  # a swing foot's F/T contact (after 60 % of the swing) ends the step at once
+    late_touchdown_wait: float = 0.2  # s a landing may be delayed while the swing foot feels no ground
+    swing_inertia_ff: float = 1.0  # swing leg feedforward M_leg q̈_d for the planned sole acceleration (0: off)
     swing_from_estimate: bool = True  # swing leg IK from the estimated pelvis pose
     measured_feet: bool = True  # re-anchor the footholds on the estimator's feet at each touchdown
 
@@ -99,6 +119,15 @@ class WalkingController:
             self.set_arms(arm_setpoints)
         gains = default_gains(self.joints)
         self.kp, self.kd = gains.kp.copy(), gains.kd.copy()
+        # a swinging leg's damping raised toward ζ ≈ 0.5 (hip ≈ 4.8 kg·m², knee ≈ 0.7 kg·m²): the default K_d
+        # (ζ ≈ 0.14 at the hip) lets a fast swing overshoot its foothold by 10 cm
+        self.kd_swing = {}
+        for s in SIDES:
+            kd = self.kd.copy()
+            for suffix, value in params.leg_damping:
+                if s + suffix in self.joints:
+                    kd[self.joints.index(s + suffix)] = value
+            self.kd_swing[s] = kd
         effort = {j.name: j.effort for j in JOINTS}
         self.effort = np.array([effort[n] for n in self.joints])
         self.target: np.ndarray | None = None
@@ -107,6 +136,13 @@ class WalkingController:
         self.time = 0.0
         self.state = None
         self.steps_taken = 0
+        self.recoveries = 0
+        self.early_touchdowns = 0
+        self._released = None
+        self._waited = 0.0  # s the current landing has been delayed
+        self.quick_left = 0  # steps still to take with the recovery timing
+        self.err_f = np.zeros(2)  # low-passed DCM error
+        self.recovering = False
         self.steps: list[gait.Step] = []
         self.c = np.zeros(2)
         self._planned_target = None
@@ -173,13 +209,27 @@ class WalkingController:
         return far or turn
 
     # -- planning ------------------------------------------------------------------------------------------------
-    def _plan(self, first_swing: str, t_first_lift: float, zmp_now: np.ndarray, t_now: float) -> None:
-        """Footsteps from the current feet to the target, laid out in time from ``t_first_lift``."""
+    def _stance_zmp(self, feet, stance_side) -> np.ndarray:
+        p = self.p
+        inward = -1.0 if stance_side == "left" else 1.0  # toward the other foot, in the stance foot's frame
+        return feet[stance_side][:2] + rot(feet[stance_side][3]) @ np.array([p.zmp_forward, inward * p.zmp_inward])
+
+    def _plan(self, first_swing: str, t_first_lift: float, zmp_now: np.ndarray, t_now: float,
+              first: gait.Step | None = None, quick: int = 0) -> None:
+        """Footsteps from the current feet to the target, laid out in time from ``t_first_lift``.
+
+        ``first`` fixes the first step (a re-aimed recovery step); ``quick`` steps after it use the recovery timing.
+        """
         p, tm, lim = self.p, self.p.timing, self.p.limits
         self._planned_target = self.target.copy()
         feet = {s: self.feet[s].copy() for s in SIDES}
         stance_side = other(first_swing)
         steps, t = [], t_first_lift
+        if first is not None:
+            steps.append(first)
+            feet[first.side] = first.end.copy()
+            stance_side = first.side
+            t = first.t_land + (p.recover_ds_time if quick else tm.ds_time)
         arrived_once = False
         horizon = t_now + self.p.preview_time + 1.0
         for _ in range(60):
@@ -187,12 +237,14 @@ class WalkingController:
             swing = nxt.side
             start = feet[swing].copy()
             end = np.array([nxt.x, nxt.y, feet[stance_side][2], nxt.yaw])
-            inward = -1.0 if stance_side == "left" else 1.0  # toward the other foot, in the stance foot's frame
-            zmp = feet[stance_side][:2] + rot(feet[stance_side][3]) @ np.array([p.zmp_forward, inward * p.zmp_inward])
-            steps.append(gait.Step(swing, start, end, zmp, t, t + tm.ss_time))
+            zmp = self._stance_zmp(feet, stance_side)
+            fast = quick > 0
+            quick -= 1
+            ss, ds = (p.recover_ss_time, p.recover_ds_time) if fast else (tm.ss_time, tm.ds_time)
+            steps.append(gait.Step(swing, start, end, zmp, t, t + ss))
             feet[swing] = end
             stance_side = swing
-            t += tm.ss_time + tm.ds_time
+            t += ss + ds
             if arrived:
                 if arrived_once:
                     break
@@ -226,7 +278,7 @@ class WalkingController:
         pos, R = self.state.soles[side]
         return np.array([pos[0], pos[1], pos[2], np.arctan2(R[1, 0], R[0, 0])])
 
-    def _touchdown(self, step: gait.Step) -> None:
+    def _touchdown(self, step: gait.Step, replan: bool = True) -> None:
         # the plan lives in the estimator's frame: both feet where leg odometry puts them now (the landed foot's
         # real landing error, the stance foot's slip), so the CoM reference and its estimate compare like with like
         if self.p.measured_feet:
@@ -236,11 +288,94 @@ class WalkingController:
             self.feet[step.side] = step.end.copy()
         self.steps_taken += 1
         self.steps.pop(0)
-        if not self.steps:
+        self.quick_left = max(0, self.quick_left - 1)
+        if not self.steps or not replan:
             return
-        if not self.final_planned or self._target_moved():
+        if not self.final_planned or self._target_moved() or self.quick_left:
             zmp_now = gait.sample(self.knots, np.array([self.time]))[0]
-            self._plan(self.steps[0].side, self.steps[0].t_lift, zmp_now, self.time)
+            self._plan(self.steps[0].side, self.steps[0].t_lift, zmp_now, self.time, quick=self.quick_left)
+
+    def _recover(self, st, w: float, reset: bool = True) -> None:
+        """Capture-point step adjustment: re-aim the swing (or next) step at the DCM's touchdown position.
+
+        The CoM reference restarts from the estimated CoM state. With the stance ZMP u held until the touchdown in T
+        the DCM goes to ξ_T = u + (ξ − u) e^{ωT}; the step lands at ξ_T − b, with b the nominal plan's DCM offset from
+        that foothold (its reference DCM at the nominal touchdown less the nominal foothold), clipped to what the leg
+        reaches without crossing the stance leg. Later steps are re-planned from the new foothold with short timing.
+        """
+        p, t = self.p, self.time
+        step = self.steps[0]
+        if step.t_land - t < 0.12:  # too late to re-aim this one: the next replanning catches it
+            return
+        stance = other(step.side)
+        u = step.stance
+        f = self.feet[stance]
+        R = rot(f[3])
+        T = min(step.t_land - t, max(p.recover_swing_left, step.t_lift - t + p.recover_ss_time * 0.6))
+        xi = st.com[:2] + st.com_velocity[:2] / w
+        xi_ref = self.pc.x[0] + self.pc.x[1] / w
+        xi_T = u + (xi - u) * np.exp(w * T)
+        # the nominal DCM offset of the planned step (its length and width, the recovery timing that follows)
+        nominal = R.T @ (step.end[:2] - f[:2])
+        sgn = 1.0 if step.side == "left" else -1.0
+        b = dcm_offset(float(nominal[0]), abs(float(nominal[1])), w, p.recover_ss_time + p.recover_ds_time, sgn)
+        target = xi_T - rot(step.end[3]) @ b
+        local = R.T @ (target - f[:2])
+        local[0] = np.clip(local[0], -p.reach_backward, p.reach_forward)
+        local[1] = sgn * np.clip(sgn * local[1], p.reach_width_min, p.reach_width_max)
+        end = step.end.copy()
+        end[:2] = f[:2] + rot(f[3]) @ local
+        self.last_recovery = dict(t=t, side=step.side, T=T, err=(xi - xi_ref).round(3), nominal=step.end[:2].round(3),
+                                  new=end[:2].round(3), reset=reset)
+        if reset:
+            self.pc.reset(st.com[:2], st.com_velocity[:2])
+            self.err_f[:] = 0.0
+        new = gait.retarget(step, t, end, t + T, p.timing.swing_height, p.timing.lift_fraction)
+        if self._released is step:
+            self._released = new
+        self.recoveries += 1
+        self.quick_left = p.recover_steps + 1
+        zmp_now = gait.sample(self.knots, np.array([t]))[0]
+        self._plan(step.side, new.t_lift, zmp_now, t, first=new, quick=p.recover_steps)
+
+    def _delay_landing(self, step: gait.Step) -> None:
+        """The planned landing came but the swing foot's F/T feels no ground: keep reaching down (1.5 cm further per
+        tick) for up to ``late_touchdown_wait`` before the other foot may lift; the rest of the timeline waits too."""
+        p = self.p
+        dt = p.period
+        end = step.end.copy()
+        end[2] -= 0.015
+        new = gait.retarget(step, self.time - dt, end, self.time + dt, p.timing.swing_height, p.timing.lift_fraction)
+        new.t_lift, new.t_land = self.time - dt, self.time + dt
+        if self._released is step:
+            self._released = new
+        self.steps[0] = new
+        self._waited += dt
+        self._shift_timeline(dt)
+
+    def _shift_timeline(self, shift: float) -> None:
+        """Steps after the current one move by ``shift`` in time; the ZMP reference is rebuilt on their footholds."""
+        for later in self.steps[1:]:
+            later.t_lift += shift
+            later.t_land += shift
+        feet = {s: self.feet[s].copy() for s in SIDES}
+        for later in self.steps:
+            feet[later.side] = later.end
+        mid = (feet["left"][:2] + feet["right"][:2]) / 2
+        zmp_now = gait.sample(self.knots, np.array([self.time]))[0]
+        self.knots = gait.zmp_knots(self.time, zmp_now, self.steps, mid, self.p.timing.end_time)
+
+    def _early_touchdown(self, step: gait.Step) -> None:
+        """The swing foot's F/T reports contact before the planned landing: the step ends now and the rest of the
+        timeline moves earlier by as much (re-planned from the measured feet as at any touchdown)."""
+        shift = step.t_land - self.time
+        step.t_land = self.time
+        self.early_touchdowns += 1
+        self._shift_timeline(-shift)
+        knots_before = self.knots
+        self._touchdown(step)
+        if self.knots is knots_before and self.steps:  # not re-planned: the same footholds, earlier
+            self._shift_timeline(0.0)
 
     def _target_moved(self) -> bool:
         return self._planned_target is None or np.hypot(*(self._planned_target - self.target)) > 1e-6
@@ -257,8 +392,24 @@ class WalkingController:
                         swinging.side: self.time > swinging.t_lift + 0.6 * (swinging.t_land - swinging.t_lift)}
         st = self.est.update(prop, expected)
         self.state = st
+        if swinging is not None:
+            if not st.contact.get(swinging.side):
+                self._released = swinging  # the swing foot has left the ground
+            if p.early_touchdown and self._released is swinging and st.contact.get(swinging.side) and \
+                    self.time > swinging.t_lift + 0.5 * (swinging.t_land - swinging.t_lift) and \
+                    swinging.t_land - self.time > 0.02:
+                self._early_touchdown(swinging)
         if self.mode == "stand" and self._wants_to_walk():
             self._begin_walking()
+        if p.recover and self.mode == "walk" and self.steps:
+            w = np.sqrt(GRAVITY / self.com_height)
+            err = st.com[:2] + st.com_velocity[:2] / w - (self.pc.x[0] + self.pc.x[1] / w)
+            self.err_f += p.recover_filter * (err - self.err_f)
+            if np.hypot(*self.err_f) > p.recover_threshold:
+                self._recover(st, w, reset=p.recover_reset_always or not self.recovering)
+                self.recovering = True
+            elif np.hypot(*self.err_f) < 0.5 * p.recover_threshold:
+                self.recovering = False
         # the CoM reference: preview samples over this tick
         n_sub = int(round(p.period / p.preview_dt))
         times = self.time + p.preview_dt * (1 + np.arange(self.pc.horizon + n_sub))
@@ -268,7 +419,13 @@ class WalkingController:
         self.time += p.period
         # step events at the end of this tick
         while self.steps and self.steps[0].t_land <= self.time + 1e-9:
-            self._touchdown(self.steps[0])
+            step = self.steps[0]
+            if p.late_touchdown_wait > 0 and step.side in self.sides and not st.contact.get(step.side) and \
+                    self._waited < p.late_touchdown_wait:
+                self._delay_landing(step)
+                break
+            self._waited = 0.0
+            self._touchdown(step)
         if self.mode == "walk" and not self.steps and self.time >= self.knots[-2, 0]:
             self.mode = "stand"
         self.c = self.pc.com
@@ -296,7 +453,9 @@ class WalkingController:
             xi_ref = self.pc.x[0] + self.pc.x[1] / w
             xi_est = st.com[:2] + st.com_velocity[:2] / w
             self.dcm_error = xi_est - xi_ref
-            com_cmd -= p.dcm_gain * self.dcm_error
+            shift = p.dcm_gain * self.dcm_error
+            n = np.hypot(*shift)
+            com_cmd -= shift * min(1.0, p.dcm_feedback_max / max(n, 1e-9))
         q = self.ik.solve(com_cmd, ground + self.pelvis_height, R_pelvis, soles, self.q_fixed, self.fixed_idx)
         if swing is not None and p.swing_from_estimate and swing.side in self.sides:
             # the swing leg reaches its target from where the pelvis really is (leg odometry + IMU), so stance-leg
@@ -313,7 +472,29 @@ class WalkingController:
         self.q_set = q
         dq = (q - q_prev) / p.period
         tau = self._feedforward(swing) if p.gravity_ff else np.zeros(len(self.joints))
-        return JointCommand(q=q, dq=dq, tau=tau, kp=self.kp, kd=self.kd, period=p.period)
+        if swing is not None and p.swing_inertia_ff and swing.side in self.sides:
+            tau += p.swing_inertia_ff * self._swing_inertia(swing, t)
+        kd = self.kd_swing[swing.side] if swing is not None else self.kd
+        return JointCommand(q=q, dq=dq, tau=tau, kp=self.kp, kd=kd, period=p.period)
+
+    def _swing_inertia(self, swing: gait.Step, t: float) -> np.ndarray:
+        """Torques M_ll q̈ on the swing leg's joints for the planned sole acceleration (pelvis taken as unaccelerated):
+        q̈ = J_leg⁻¹ (a, α) with the sole acceleration from the swing trajectory by central differences."""
+        p, kin, m, d = self.p, self.kin, self.kin.model, self.kin.data
+        h = 0.01
+        poses = [gait.swing_pose(swing, t + k * h, p.timing.swing_height, p.timing.lift_fraction) for k in (-1, 0, 1)]
+        acc = (poses[2] - 2 * poses[1] + poses[0]) / h**2
+        q = self.leg_ik.q if p.swing_from_estimate else self.ik.q
+        pin.computeJointJacobians(m, d, q)
+        J = pin.getFrameJacobian(m, d, kin.sole[swing.side], pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[:, kin.leg_v[swing.side]]
+        qdd = np.linalg.solve(J.T @ J + 1e-4 * np.eye(6), J.T @ np.array([acc[0], acc[1], acc[2], 0.0, 0.0, acc[3]]))
+        M = pin.crba(m, d, q)
+        v = kin.leg_v[swing.side]
+        tau_leg = M[np.ix_(v, v)] @ qdd
+        out = np.zeros(len(self.joints))
+        idx = kin.leg_in_sim[swing.side]
+        out[idx[idx >= 0]] = tau_leg[idx >= 0]
+        return out
 
     def _feedforward(self, swing) -> np.ndarray:
         """τ = g(q) − Σ J_sᵀ f_s for the planned contact wrenches, at the commanded configuration.
