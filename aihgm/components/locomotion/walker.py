@@ -52,10 +52,10 @@ class WalkParams:
     # after it are re-planned with the shorter ``recover_ss_time``
     recover: bool = True
     recover_threshold: float = 0.075  # m, on the low-passed DCM error (normal walking stays below 0.055)
-    recover_reset_always: bool = True  # restart the CoM reference from the estimate at every re-aim of an event
+    recover_reset_always: bool = False  # restart the CoM reference from the estimate at every re-aim of an event
     recover_filter: float = 0.4  # the DCM error's low-pass weight per tick
     recover_swing_left: float = 0.30  # s
-    recover_ss_time: float = 0.50  # s
+    recover_ss_time: float = 0.60  # s
     recover_ds_time: float = 0.10  # s
     recover_steps: int = 2  # steps after the re-aimed one that keep the short timing
     reach_forward: float = 0.45  # m, reachable foothold relative to the stance foot (its frame)
@@ -66,8 +66,11 @@ class WalkParams:
     zmp_inward: float = 0.03  # m, single-support ZMP reference shifted from the sole centre toward the other foot
     zmp_forward: float = 0.0  # m, ... and forward
     leg_damping: tuple = (("HipYaw", 40.0), ("HipRoll", 150.0), ("HipPitch", 150.0), ("KneePitch", 70.0))  # N·m·s/rad
-    early_touchdown: bool = True  # a swing foot's F/T contact (after 60 % of the swing) ends the step at once
+    early_touchdown: bool = True  # a swing foot's F/T contact late in the swing ends the step at once
+    early_touchdown_phase: float = 0.9  # of the swing, from which a contact counts as the landing
+    touchdown_depth: float = 0.0  # m below the foothold that the swing foot aims at by its landing
     late_touchdown_wait: float = 0.2  # s a landing may be delayed while the swing foot feels no ground
+    late_touchdown_recovery_only: bool = True  # ... only in recovery steps
     swing_inertia_ff: float = 1.0  # swing leg feedforward M_leg q̈_d for the planned sole acceleration (0: off)
     swing_from_estimate: bool = True  # swing leg IK from the estimated pelvis pose
     measured_feet: bool = True  # re-anchor the footholds on the estimator's feet at each touchdown
@@ -396,7 +399,7 @@ class WalkingController:
             if not st.contact.get(swinging.side):
                 self._released = swinging  # the swing foot has left the ground
             if p.early_touchdown and self._released is swinging and st.contact.get(swinging.side) and \
-                    self.time > swinging.t_lift + 0.5 * (swinging.t_land - swinging.t_lift) and \
+                    self.time > swinging.t_lift + p.early_touchdown_phase * (swinging.t_land - swinging.t_lift) and \
                     swinging.t_land - self.time > 0.02:
                 self._early_touchdown(swinging)
         if self.mode == "stand" and self._wants_to_walk():
@@ -421,6 +424,7 @@ class WalkingController:
         while self.steps and self.steps[0].t_land <= self.time + 1e-9:
             step = self.steps[0]
             if p.late_touchdown_wait > 0 and step.side in self.sides and not st.contact.get(step.side) and \
+                    (self.quick_left or not p.late_touchdown_recovery_only) and \
                     self._waited < p.late_touchdown_wait:
                 self._delay_landing(step)
                 break
@@ -440,6 +444,10 @@ class WalkingController:
         for s in self.sides:
             if swing is not None and s == swing.side:
                 pose = gait.swing_pose(swing, t, p.timing.swing_height, p.timing.lift_fraction)
+                if p.touchdown_depth:  # reach slightly into the ground at the end so the foot lands on time
+                    phase = (t - swing.t_lift) / (swing.t_land - swing.t_lift)
+                    pose = pose.copy()
+                    pose[2] -= p.touchdown_depth * gait.minimum_jerk((phase - 0.6) / 0.4)[0]
             else:
                 pose = self.feet[s]
             soles[s] = (pose[:3], yaw_matrix(pose[3]))
