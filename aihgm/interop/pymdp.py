@@ -33,6 +33,7 @@ from aihgm.messages import efe as _efe
 from aihgm.messages import free_energy as _fe
 from aihgm.messages import learning as _learn
 from aihgm.messages._tensor import (
+    check_indices,
     check_model,
     default_A_dependencies,
     default_B_dependencies,
@@ -166,6 +167,7 @@ class Agent:
         # Does A / B carry a batch axis? Decide from the number of axes the dependency lists imply.
         A = [jnp.asarray(a) for a in A]
         B = [jnp.asarray(b) for b in B]
+        A_batched = [a.ndim == len(A_deps[m]) + 2 for m, a in enumerate(A)]
         B = [_batch(b, batch_size, len(B_deps[f]) + 2, f"B[{f}]") for f, b in enumerate(B)]
         num_states = num_states_from_B(B, B_deps, batch_axes=1)
         A = [_batch(a, batch_size, len(A_deps[m]) + 1, f"A[{m}]") for m, a in enumerate(A)]
@@ -189,7 +191,7 @@ class Agent:
         C = [jnp.zeros((no,)) for no in num_obs] if C is None else list(C)
         if len(C) != nm:
             raise ValueError(f"C has {len(C)} entries; there are {nm} modalities")
-        C = [self._batch_C(c, batch_size, m) for m, c in enumerate(C)]
+        C = [self._batch_C(c, batch_size, policies.horizon, A_batched[m], m) for m, c in enumerate(C)]
         for m, c in enumerate(C):
             if c.shape[-1] != num_obs[m]:
                 raise ValueError(f"C[{m}] must end with num_obs[{m}] = {num_obs[m]} entries")
@@ -241,14 +243,33 @@ class Agent:
         self.inference_horizon = inference_horizon
 
     @staticmethod
-    def _batch_C(c, batch_size: int, m: int):
-        """``C[m]``: ``(num_obs,)`` or time-indexed ``(policy_len, num_obs)``, with an optional batch axis."""
+    def _batch_C(c, batch_size: int, policy_len: int, A_batched: bool, m: int):
+        """``C[m]``: ``(num_obs,)`` or time-indexed ``(policy_len, num_obs)``, with an optional batch axis.
+
+        The layout is read from the number of axes and the explicit ``batch_size`` and ``policy_len``: 1 axis is
+        ``(num_obs,)``, 3 axes ``(batch | 1, policy_len, num_obs)``. With 2 axes the leading one is a batch axis if its
+        length can only be ``batch_size`` (or 1), a time axis if it can only be ``policy_len``; where it could be
+        either (e.g. ``policy_len == batch_size``), ``C[m]`` is batched exactly when ``A[m]`` was given batched --
+        pymdp's rule, so code written for pymdp reads the same.
+        """
         c = jnp.asarray(c)
-        if c.ndim == 1 or (c.ndim == 2 and c.shape[0] not in (1, batch_size)):
+        layouts = "(num_obs,), (policy_len, num_obs), (batch, num_obs) or (batch, policy_len, num_obs)"
+        if c.ndim == 1:
             return jnp.broadcast_to(c, (batch_size,) + c.shape)
-        if c.ndim in (2, 3):
-            return jnp.broadcast_to(c, (batch_size,) + c.shape[1:]) if c.shape[0] == 1 else c
-        raise ValueError(f"C[{m}] has shape {c.shape}; expected (num_obs,) or (policy_len, num_obs), optionally batched")
+        if c.ndim == 2:
+            as_batch, as_time = c.shape[0] in (1, batch_size), c.shape[0] == policy_len
+            if not (as_batch or as_time):
+                raise ValueError(
+                    f"C[{m}] has shape {c.shape}; its leading axis is neither the batch ({batch_size}) nor the policy "
+                    f"length ({policy_len}); expected {layouts}"
+                )
+            batched = A_batched if (as_batch and as_time) else as_batch
+            if not batched:
+                return jnp.broadcast_to(c, (batch_size,) + c.shape)
+            return jnp.broadcast_to(c, (batch_size,) + c.shape[1:])
+        if c.ndim == 3 and c.shape[0] in (1, batch_size) and c.shape[1] == policy_len:
+            return jnp.broadcast_to(c, (batch_size,) + c.shape[1:])
+        raise ValueError(f"C[{m}] has shape {c.shape}; expected {layouts} (batch {batch_size}, policy_len {policy_len})")
 
     # -- pytree -------------------------------------------------------------------------------------------------
     def tree_flatten(self):
@@ -288,7 +309,13 @@ class Agent:
             raise ValueError(f"{len(observations)} observations given; the model has {self.num_modalities} modalities")
         if self.categorical_obs:
             return [jnp.asarray(o) for o in observations]
+        self._check_observations(observations)
         return [nn.one_hot(jnp.asarray(o), self.num_obs[m]) for m, o in enumerate(observations)]
+
+    def _check_observations(self, observations) -> None:
+        """Integer observations must lie in ``0..num_obs[m]-1`` (checked when concrete, i.e. outside ``jit``)."""
+        for m, o in enumerate(observations):
+            check_indices(o, self.num_obs[m], f"observation of modality {m}")
 
     def infer_states(
         self,
@@ -322,6 +349,7 @@ class Agent:
         if self.inference_algo in ("fpi", "exact"):
             o_t = [x[:, -1] if x.ndim == 3 else x for x in o]
             if raw_indices:  # integer observations: the likelihood is one slice of A
+                self._check_observations(observations)
                 o_t = [jnp.asarray(x).astype(jnp.int32) for x in observations]
                 o_t = [x[:, -1] if x.ndim == 2 else x for x in o_t]
             if self.inference_algo == "fpi":
@@ -423,11 +451,14 @@ class Agent:
         """Dirichlet updates of ``pA``/``A`` (``learn_A``) and ``pB``/``B`` (``learn_B``); returns a new agent.
 
         ``beliefs_A[f]``: ``(batch, T, n_f)``; ``observations[m]``: ``(batch, T)`` (or ``(batch, T, num_obs)`` with
-        ``categorical_obs``); ``actions``: ``(batch, T-1, F)``.
+        ``categorical_obs``); ``actions``: ``(batch, T-1, F)`` (``(batch, T, F)`` is accepted as in pymdp, the last
+        action ignored). With ``learn_B`` and ``T > 1``, missing or mis-shaped actions raise a ``ValueError``.
         """
         agent = self
         seq = beliefs_A if beliefs_B is None else beliefs_B
         if self.learn_A:
+            if not self.categorical_obs:
+                self._check_observations(observations)
             obs = [jnp.asarray(o) for o in observations]
             obs = [o[:, None] if (o.ndim == 1 or (self.categorical_obs and o.ndim == 2)) else o for o in obs]
             lr = jnp.broadcast_to(jnp.asarray(lr_pA, dtype=jnp.float32), (self.batch_size,))
@@ -435,18 +466,29 @@ class Agent:
                 self.pA, obs, list(beliefs_A), lr)
             A = [a if e is None else e for a, e in zip(self.A, EA)]
             agent = agent.replace(A=A, pA=[p if p is None else p for p in qA])
-        if self.learn_B and actions is not None and seq[0].shape[1] > 1:
+        T = int(seq[0].shape[1])
+        if self.learn_B and T > 1:  # one belief has no transition to learn from
+            if actions is None:
+                raise ValueError(
+                    f"infer_parameters: learn_B=True needs actions of shape (batch, {T - 1}, {self.num_factors}) for a "
+                    f"belief sequence of {T} steps; got actions=None"
+                )
             acts = jnp.asarray(actions)
             if acts.ndim == 2:
                 acts = acts[:, None]
-            T = seq[0].shape[1]
+            if acts.ndim != 3 or acts.shape[0] != self.batch_size or acts.shape[2] != self.num_factors \
+                    or acts.shape[1] not in (T - 1, T):
+                raise ValueError(
+                    f"infer_parameters: learn_B=True needs actions of shape (batch, {T - 1}, {self.num_factors}) (or "
+                    f"(batch, {T}, {self.num_factors}) with the action after the last belief, as pymdp accepts) for "
+                    f"a belief sequence of {T} steps; got shape {tuple(acts.shape)}"
+                )
             acts = acts[:, : T - 1]
-            if acts.shape[1] == T - 1:
-                lr = jnp.broadcast_to(jnp.asarray(lr_pB, dtype=jnp.float32), (self.batch_size,))
-                qB, EB = jax.vmap(lambda p, q, u, r: _learn.update_B(p, q, u, self.B_dependencies, r))(
-                    self.pB, list(seq), acts, lr)
-                B = [b if e is None else e for b, e in zip(self.B, EB)]
-                agent = agent.replace(B=B, pB=qB)
+            lr = jnp.broadcast_to(jnp.asarray(lr_pB, dtype=jnp.float32), (self.batch_size,))
+            qB, EB = jax.vmap(lambda p, q, u, r: _learn.update_B(p, q, u, self.B_dependencies, r))(
+                self.pB, list(seq), acts, lr)
+            B = [b if e is None else e for b, e in zip(self.B, EB)]
+            agent = agent.replace(B=B, pB=qB)
         return agent
 
     # -- convenience ----------------------------------------------------------------------------------------------

@@ -15,6 +15,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from aihgm.model.conditionals import check_normalised
+
 #: Floor used inside logarithms (float64 machine epsilon, as in pymdp and SPM).
 MINVAL = float(np.finfo(np.float64).eps)
 
@@ -82,6 +84,22 @@ def is_concrete(x) -> bool:
     return not isinstance(x, jax.core.Tracer)
 
 
+def check_indices(x, n: int, what: str) -> None:
+    """Raise a ``ValueError`` naming ``what`` unless every integer in ``x`` lies in ``0..n-1``.
+
+    Only concrete integer arrays are checked (a tracer under ``jit`` / ``vmap`` passes, as do distributions);
+    out of range, ``jnp.take`` and ``one_hot`` would silently give NaN or an all-zero row.
+    """
+    if not is_concrete(x):
+        return
+    v = np.asarray(x)
+    if not np.issubdtype(v.dtype, np.integer) or v.size == 0:
+        return
+    bad = v[(v < 0) | (v >= n)]
+    if bad.size:
+        raise ValueError(f"{what}: value {int(bad.flat[0])} is outside 0..{n - 1} ({n} outcomes)")
+
+
 def default_A_dependencies(num_factors: int, num_modalities: int) -> list[list[int]]:
     """Every modality depends on every factor (pymdp's default)."""
     return [list(range(num_factors)) for _ in range(num_modalities)]
@@ -109,12 +127,12 @@ def check_model(
     B_dependencies: Sequence[Sequence[int]] | None,
     num_states: Sequence[int] | None = None,
     batch_axes: int = 0,
-    atol: float = 1e-4,
 ) -> list[int]:
     """Validate shapes against the dependency lists and normalisation of ``A`` and ``B``.
 
     Raises a ``ValueError`` that names the offending tensor. Normalisation is checked only on concrete arrays
-    (not under ``jit``). Returns ``num_states``.
+    (not under ``jit``), by the model's own check (:func:`aihgm.model.conditionals.check_normalised`, one
+    tolerance, :data:`~aihgm.model.conditionals.NORMALISATION_ATOL`). Returns ``num_states``.
     """
     if len(A_dependencies) != len(A):
         raise ValueError(f"A_dependencies has {len(A_dependencies)} entries but A has {len(A)} modalities")
@@ -137,13 +155,7 @@ def check_model(
                     f"B[{f}] has shape {tuple(B[f].shape[batch_axes:])}; B_dependencies[{f}] = {list(deps)} implies "
                     f"{want} + (num_controls,)"
                 )
-            if is_concrete(B[f]):
-                sums = np.asarray(B[f]).sum(axis=batch_axes)
-                if not np.allclose(sums, 1.0, atol=atol):
-                    raise ValueError(
-                        f"B[{f}] columns must sum to one over the next-state axis; "
-                        f"found sums in [{sums.min():.4g}, {sums.max():.4g}]"
-                    )
+            check_normalised(B[f], batch_axes, f"B[{f}]", "the next-state axis", ValueError)
     for m, deps in enumerate(A_dependencies):
         if any((not 0 <= f < nf) for f in deps):
             raise ValueError(f"A_dependencies[{m}] = {list(deps)} names a factor outside 0..{nf - 1}")
@@ -153,11 +165,5 @@ def check_model(
             raise ValueError(
                 f"A[{m}] has state axes {got} but A_dependencies[{m}] = {list(deps)} implies {want}"
             )
-        if is_concrete(A[m]):
-            sums = np.asarray(A[m]).sum(axis=batch_axes)
-            if not np.allclose(sums, 1.0, atol=atol):
-                raise ValueError(
-                    f"A[{m}] columns must sum to one over the observation axis; "
-                    f"found sums in [{sums.min():.4g}, {sums.max():.4g}]"
-                )
+        check_normalised(A[m], batch_axes, f"A[{m}]", "the observation axis", ValueError)
     return list(num_states)

@@ -28,7 +28,7 @@ import jax
 import jax.numpy as jnp
 from jax import lax, nn
 
-from aihgm.messages._tensor import contract, letter, log_stable
+from aihgm.messages._tensor import check_indices, contract, letter, log_stable
 
 __all__ = [
     "log_likelihoods",
@@ -45,9 +45,10 @@ __all__ = [
 ]
 
 
-def _as_distribution(o, num_obs: int) -> jax.Array:
+def _as_distribution(o, num_obs: int, what: str = "observation") -> jax.Array:
     o = jnp.asarray(o)
     if jnp.issubdtype(o.dtype, jnp.integer):
+        check_indices(o, num_obs, what)
         return nn.one_hot(o, num_obs)
     return o
 
@@ -60,9 +61,10 @@ def log_likelihoods(A: Sequence[jax.Array], obs: Sequence[jax.Array]) -> list[ja
     ``A[m]``.
     """
     out = []
-    for A_m, o_m in zip(A, obs):
+    for m, (A_m, o_m) in enumerate(zip(A, obs)):
         o_m = jnp.asarray(o_m)
         if jnp.issubdtype(o_m.dtype, jnp.integer):  # a sample: read one slice of A (no contraction)
+            check_indices(o_m, A_m.shape[0], f"observation of modality {m}")
             out.append(log_stable(jnp.take(A_m, o_m, axis=0)))
         else:
             out.append(jnp.tensordot(o_m, log_stable(A_m), axes=([-1], [0])))
@@ -356,6 +358,8 @@ def hmm_filter(
         actions: ``(T-1, num_factors)`` integer actions (``None`` when every ``B[f]`` has one control).
     """
     num_states = [d.shape[0] for d in D]
+    for m, (A_m, o_m) in enumerate(zip(A, obs)):
+        check_indices(o_m, A_m.shape[0], f"observation of modality {m}")
     lls = jax.vmap(lambda *o: joint_log_likelihood(A, list(o), A_dependencies, num_states))(*obs)
     T = lls.shape[0]
     if actions is None:

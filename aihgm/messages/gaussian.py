@@ -25,11 +25,13 @@ r"""Belief updates for Gaussian (continuous) state factors, and action as a grad
 
 from __future__ import annotations
 
-from typing import Callable, NamedTuple
+from typing import Any, Callable, NamedTuple
 
 import jax
 import jax.numpy as jnp
 from jax import lax
+
+from aihgm.components.impedance import impedance_torque
 
 __all__ = [
     "LinearGaussianParams",
@@ -207,7 +209,7 @@ def action_gradient(
 
 
 def reflex_torque(
-    q: jax.Array, qdot: jax.Array, q_set: jax.Array, pi_q: jax.Array, pi_qdot: jax.Array
+    q: jax.Array, qdot: jax.Array, q_set: jax.Array, pi_q: jax.Array, pi_qdot: jax.Array, effort: Any = jnp.inf
 ) -> jax.Array:
     r"""The active-inference reflex arc for joints: :math:`\tau = -\partial_a F` with proprioceptive free energy
 
@@ -216,9 +218,10 @@ def reflex_torque(
     (sensed position and velocity both move along the torque), evaluated at :math:`a = 0`:
     :math:`\tau = \pi_q (q_d - q) - \pi_{\dot q} \dot q`, i.e. impedance control with stiffness :math:`K_p = \pi_q`
     and damping :math:`K_d = \pi_{\dot q}`. ``q`` and ``qdot`` are the posterior means of the level's joint states.
+
+    The closed form is the joint level's component, :func:`aihgm.components.impedance.impedance_torque`, which this
+    calls (one implementation); ``effort`` is the actuator's torque limit it clips at (none by default: the
+    gradient itself is unbounded). ``tests/messages/test_gaussian.py`` checks the identity with
+    :func:`action_gradient` of ``F``.
     """
-
-    def F(a):
-        return 0.5 * jnp.sum(pi_q * (q + a - q_set) ** 2) + 0.5 * jnp.sum(pi_qdot * (qdot + a) ** 2)
-
-    return action_gradient(F, jnp.zeros_like(q))
+    return impedance_torque(q_set, q, qdot, pi_q, pi_qdot, effort)

@@ -21,7 +21,7 @@ import jax
 import jax.numpy as jnp
 from jax import nn
 
-from aihgm.messages._tensor import MINVAL, letter
+from aihgm.messages._tensor import MINVAL, check_indices, letter
 
 __all__ = ["dirichlet_mean", "update_A", "update_B"]
 
@@ -38,6 +38,13 @@ def _outer_sum(vectors: Sequence[jax.Array]) -> jax.Array:
     return jnp.einsum(spec, *vectors)
 
 
+def _dirichlet_update(priors, counts, lr):
+    """``(p + lr * counts(k, p), E[p + lr * counts(k, p)])`` for every prior ``p = priors[k]``; ``None`` where
+    ``p`` is ``None`` (that tensor is not learned)."""
+    post = [None if p is None else p + lr * counts(k, p) for k, p in enumerate(priors)]
+    return post, [None if q is None else dirichlet_mean(q) for q in post]
+
+
 def update_A(
     pA: Sequence[jax.Array | None],
     obs: Sequence[jax.Array],
@@ -49,22 +56,18 @@ def update_A(
 
     Returns ``(qA, E_qA)``; modalities whose ``pA[m]`` is ``None`` are left out (``None`` in both lists).
     """
-    qA, EA = [], []
-    for m, (p, deps) in enumerate(zip(pA, A_dependencies)):
-        if p is None:
-            qA.append(None)
-            EA.append(None)
-            continue
+
+    def counts(m, p):
         o = jnp.asarray(obs[m])
         if jnp.issubdtype(o.dtype, jnp.integer):
+            check_indices(o, p.shape[0], f"observation of modality {m}")
             o = nn.one_hot(o, p.shape[0])
         if o.ndim == 1:
             o = o[None]
-        q_deps = [qs[f] if qs[f].ndim == 2 else qs[f][None] for f in deps]
-        new = p + lr * _outer_sum([o] + q_deps)
-        qA.append(new)
-        EA.append(dirichlet_mean(new))
-    return qA, EA
+        q_deps = [qs[f] if qs[f].ndim == 2 else qs[f][None] for f in A_dependencies[m]]
+        return _outer_sum([o] + q_deps)
+
+    return _dirichlet_update(pA, counts, lr)
 
 
 def update_B(
@@ -86,14 +89,9 @@ def update_B(
     if actions.shape[0] != T - 1:
         raise ValueError(f"actions has {actions.shape[0]} rows; a belief sequence of length {T} needs {T - 1}")
     valid = jnp.all(actions >= 0, axis=-1).astype(qs[0].dtype)
-    qB, EB = [], []
-    for f, (p, deps) in enumerate(zip(pB, B_dependencies)):
-        if p is None:
-            qB.append(None)
-            EB.append(None)
-            continue
+
+    def counts(f, p):
         u = nn.one_hot(actions[:, f], p.shape[-1]) * valid[:, None]
-        new = p + lr * _outer_sum([qs[f][1:]] + [qs[d][:-1] for d in deps] + [u])
-        qB.append(new)
-        EB.append(dirichlet_mean(new))
-    return qB, EB
+        return _outer_sum([qs[f][1:]] + [qs[d][:-1] for d in B_dependencies[f]] + [u])
+
+    return _dirichlet_update(pB, counts, lr)

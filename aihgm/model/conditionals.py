@@ -74,6 +74,30 @@ def check_precision(precision: Any, dim: int, where: str) -> None:
             )
 
 
+#: Tolerance on the column sums of every probability table (A, B, D, categorical policies and pymdp-style tensors):
+#: |sum - 1| <= 1e-5, pymdp's own ``jnp.isclose`` test (rtol 1e-5), so a table one library accepts the other
+#: accepts too. Rounding a column of n values, normalised in float64, to float32 moves its sum by about
+#: sqrt(n) * 6e-8 -- far inside; a hand-typed 0.333 / 0.333 / 0.333 (sum 0.999) is outside.
+NORMALISATION_ATOL = 1e-5
+
+
+def check_normalised(probs: Any, axis: int, where: str, over: str, error: type[Exception] = ModelSpecificationError) -> None:
+    """Raise ``error`` (naming ``where``) unless ``probs`` is finite, non-negative and sums to one over ``axis``
+    within :data:`NORMALISATION_ATOL`. ``over`` names that axis in the message. Skipped when ``probs`` is traced."""
+    value = concrete(probs)
+    if value is None:
+        return
+    if not np.all(np.isfinite(value)) or np.any(value < 0):
+        raise error(f"{where}: probabilities must be finite and non-negative")
+    sums = value.sum(axis=axis)
+    if not np.all(np.abs(sums - 1.0) <= NORMALISATION_ATOL):
+        worst = float(sums.flat[np.argmax(np.abs(sums - 1.0))])
+        raise error(
+            f"{where}: probabilities must sum to one over {over}; a column sums to {worst:.6g} "
+            f"(column sums in [{sums.min():.6g}, {sums.max():.6g}], tolerance {NORMALISATION_ATOL:g})"
+        )
+
+
 def _spec_struct(spec) -> jax.ShapeDtypeStruct:
     return jax.ShapeDtypeStruct(spec.shape, spec.dtype)
 
@@ -105,6 +129,10 @@ class Conditional:
 
     def check(self, where: str, child, scope: Mapping[str, Any]) -> None:
         raise NotImplementedError
+
+    def resolve(self, child) -> "Conditional":
+        """This conditional with shorthand parameters spelled out for ``child`` (after :meth:`check`)."""
+        return self
 
     def arrays(self) -> dict[str, Any]:
         """The numeric parameters, by name (used for parameter counts and named parts)."""
@@ -173,17 +201,7 @@ class Table(Conditional):
                 f"{where}: table has shape {shape}; expected {expected} = ('{child.name}', "
                 + ", ".join(f"'{p}'" for p in self.parents) + ")"
             )
-        value = concrete(self.probs)
-        if value is None:
-            return
-        if not np.all(np.isfinite(value)) or np.any(value < 0):
-            raise ModelSpecificationError(f"{where}: probabilities must be finite and non-negative")
-        sums = value.sum(axis=0)
-        if not np.allclose(sums, 1.0, atol=1e-5):
-            worst = float(sums.flat[np.argmax(np.abs(sums - 1.0))])
-            raise ModelSpecificationError(
-                f"{where}: probabilities must sum to one over axis 0 ('{child.name}'); a column sums to {worst:.6g}"
-            )
+        check_normalised(self.probs, 0, where, f"axis 0 ('{child.name}')")
 
     def arrays(self):
         return {"probs": self.probs}
@@ -195,7 +213,8 @@ class LinearGaussian(Conditional):
 
     ``weights`` maps parent names to matrices of shape (dim, parent_dim); a categorical parent with n values
     takes a (dim, n) matrix and contributes the column W[:, u] (its one-hot embedding). With no weights this
-    is a Gaussian prior N(offset, precision^{-1}).
+    is a Gaussian prior N(offset, precision^{-1}). ``offset`` is a (dim,) vector or a scalar, which the model
+    broadcasts to (dim,) when it binds the conditional to its variable.
     """
 
     weights: Mapping[str, Any]
@@ -238,6 +257,14 @@ class LinearGaussian(Conditional):
                 f"{where}: offset has shape {tuple(np.shape(self.offset))}; expected ({child.dim},)"
             )
         check_precision(self.precision, child.dim, where)
+
+    def resolve(self, child):
+        """A scalar offset (mean) is shorthand for the same value on every one of the child's ``dim`` axes."""
+        if self.offset is None or np.ndim(self.offset) != 0:
+            return self
+        value = concrete(self.offset)
+        offset = np.full(child.dim, float(value)) if value is not None else jnp.broadcast_to(self.offset, (child.dim,))
+        return dataclasses.replace(self, offset=offset)
 
     def arrays(self):
         out = {f"weight/{k}": v for k, v in self.weights.items()}

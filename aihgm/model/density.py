@@ -19,8 +19,10 @@ from functools import partial
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from aihgm.model.errors import ModelSpecificationError
+from aihgm.model.factors import Categorical
 
 
 def _logp(cond, inputs, values):
@@ -44,6 +46,25 @@ def _check(model, traj, T_n):
                     f"level '{lv.name}', factor '{name}': trajectory has shape {tuple(jnp.shape(got[name]))}; "
                     f"expected {want} (T_n ticks on the level's clock)"
                 )
+            if isinstance(spec, Categorical):
+                _check_categorical_values(lv.name, name, spec.n, got[name])
+
+
+def _check_categorical_values(level: str, name: str, n: int, values) -> None:
+    """A categorical variable holds integers 0..n-1 (checked when concrete: under jit the values are traced)."""
+    if isinstance(values, jax.core.Tracer):
+        return
+    arr = np.asarray(values)
+    where = f"level '{level}', factor '{name}'"
+    if not np.issubdtype(arr.dtype, np.integer):
+        raise ModelSpecificationError(
+            f"{where}: a categorical variable takes integer values 0..{n - 1}; the trajectory has dtype {arr.dtype}"
+        )
+    bad = arr[(arr < 0) | (arr >= n)]
+    if bad.size:
+        raise ModelSpecificationError(
+            f"{where}: value {int(bad.flat[0])} is outside 0..{n - 1} ({n} values)"
+        )
 
 
 def contexts(model, traj) -> dict[str, dict[str, jax.Array]]:

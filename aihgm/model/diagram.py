@@ -1,8 +1,9 @@
 """The model's factor graph as Graphviz DOT or Mermaid text, and a matplotlib drawing.
 
 Nodes are variables (``level.var``); an edge ``u -> v`` means u is a parent of v in v's transition, likelihood,
-policy or link. Edges from the previous tick (transitions) are dashed; descending context edges join the upper
-level's action to the lower level's conditionals that use it.
+policy, initial prior (p(s_0 | c_0), p(a_0 | c_0)) or link. Edges from the previous tick (transitions) are dashed;
+descending context edges join the upper level's action to the lower level's conditionals that use it (including a
+context-dependent initial state or action prior).
 """
 
 from __future__ import annotations
@@ -11,7 +12,10 @@ from aihgm.model.links import Ascending
 
 
 def edges(model) -> list[tuple[str, str, str]]:
-    """(parent, child, kind) with nodes ``"level.var"``; kind in transition/likelihood/policy/descending/ascending."""
+    """(parent, child, kind) with nodes ``"level.var"``; kind in transition/likelihood/policy/initial/descending/ascending.
+
+    An initial prior's scope is the descending context, so its edges are ``"descending"``.
+    """
     out = []
     for i, lv in enumerate(model.levels):
         L = lv.name
@@ -23,7 +27,9 @@ def edges(model) -> list[tuple[str, str, str]]:
                 return f"{link.source}.{p}" if link.fn is None else f"{L}.{p}"
             return f"{L}.{p}"
 
-        for role, kind in (("transitions", "transition"), ("likelihoods", "likelihood"), ("policies", "policy")):
+        roles = (("transitions", "transition"), ("likelihoods", "likelihood"), ("policies", "policy"),
+                 ("initial_states", "initial"), ("initial_actions", "initial"))
+        for role, kind in roles:
             for var, cond in getattr(lv, role).items():
                 for p in cond.parents:
                     out.append((node(p), f"{L}.{var}", "descending" if p in ctx else kind))
@@ -56,7 +62,7 @@ def to_dot(model) -> str:
             lines.append(f'    "{lv.name}.{v.name}" [label="{v.name}", shape={shapes[kind]}];')
         lines.append("  }")
     for u, v, kind in edges(model):
-        style = {"transition": "dashed", "descending": "bold", "ascending": "bold"}.get(kind, "solid")
+        style = {"transition": "dashed", "initial": "dotted", "descending": "bold", "ascending": "bold"}.get(kind, "solid")
         lines.append(f'  "{u}" -> "{v}" [style={style}, label="{kind}"];')
     lines.append("}")
     return "\n".join(lines)
@@ -96,7 +102,7 @@ def draw(model, ax=None):
             ax.text(x, y, v.name, ha="center", va="center", fontsize=9,
                     bbox=dict(boxstyle="round" if kind != "modality" else "square", fc=colours[kind]))
         ax.text(-3.2, 2.0 * row, f"{lv.name}\nperiod {lv.period}", ha="left", va="center", fontsize=10, weight="bold")
-    styles = {"transition": ("grey", "--"), "likelihood": ("black", "-"), "policy": ("green", "-"),
+    styles = {"transition": ("grey", "--"), "likelihood": ("black", "-"), "policy": ("green", "-"), "initial": ("grey", ":"),
               "descending": ("purple", "-"), "ascending": ("orange", "-")}
     for u, v, kind in edges(model):
         (x0, y0), (x1, y1) = pos[u], pos[v]

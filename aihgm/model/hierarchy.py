@@ -238,7 +238,7 @@ class HierarchicalModel:
                 cond = cond.bind({g: tuple(v) for g, v in groups.items()})
                 where = f"level '{lv.name}', {word} of {kind} '{var}'"
                 cond.check(where, lv.variable(var), flat)
-                bound[var] = cond
+                bound[var] = cond.resolve(lv.variable(var))
             changes[role] = bound
         return dataclasses.replace(lv, **changes)
 
@@ -250,11 +250,13 @@ class HierarchicalModel:
         cond = link.conditional.bind({"states": tuple(src.factors)})
         cond.check(f"link '{link.name}', modality '{link.modality}' of level '{tgt.name}'",
                    tgt.modalities[link.modality], dict(src.factors))
+        cond = cond.resolve(tgt.modalities[link.modality])
         pred = link.prediction
         if pred is not None:
             pred = pred.bind({"states": tuple(tgt.factors)})
             pred.check(f"link '{link.name}', prediction of modality '{link.modality}' by level '{tgt.name}'",
                        tgt.modalities[link.modality], dict(tgt.factors))
+            pred = pred.resolve(tgt.modalities[link.modality])
         return dataclasses.replace(link, conditional=cond, prediction=pred)
 
     # -- named parts -----------------------------------------------------------------------------------------

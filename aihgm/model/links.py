@@ -12,10 +12,14 @@
 Under inversion (:mod:`aihgm.messages.hierarchy`) a link is a *message*. Three fields describe the message and
 leave the joint density untouched (they are what :mod:`aihgm.lesions` changes):
 
-- ``gain`` (default 1): a Gaussian message's precision is multiplied by it and a categorical message is tempered
-  (its log probabilities are multiplied by it); ``gain = 0`` cuts the message (it carries no information);
-- ``noise`` and ``noise_seed``: Gaussian noise of standard deviation ``noise`` added to the message at every tick
-  (to its log probabilities for a categorical one), from a key derived from ``noise_seed`` and the tick;
+- ``gain`` (default 1, finite and >= 0): a Gaussian message's precision is multiplied by it and a categorical
+  message is tempered (its log probabilities are multiplied by it); ``gain = 0`` cuts the message (it carries no
+  information). A negative gain is rejected: it would make a precision negative (no Gaussian) and turn a
+  categorical message into evidence for what it argues against -- not a weakening of the message but an
+  inversion that no lesion of a pathway describes;
+- ``noise`` (finite, >= 0) and ``noise_seed``: Gaussian noise of standard deviation ``noise`` added to the message
+  at every tick (to its log probabilities for a categorical one), from a key derived from ``noise_seed`` and the
+  tick;
 - ``prediction`` (ascending only, optional): the upper level's prediction of the summary,
   p(o^{n+1}_m | s^{n+1}) -- a conditional over the *upper* level's states (e.g. the set point each value of a
   discrete context predicts, the eta_c of SPM's hybrid models; Friston, Parr & de Vries 2017). Through it the
@@ -30,8 +34,25 @@ import dataclasses
 from collections.abc import Callable, Sequence
 from typing import Any
 
-from aihgm.model.conditionals import Conditional, as_conditional
+import numpy as np
+
+from aihgm.model.conditionals import Conditional, as_conditional, concrete
+from aihgm.model.errors import ModelSpecificationError
 from aihgm.model.factors import Categorical, Continuous
+
+
+def _check_message(link) -> None:
+    """``gain`` and ``noise`` (a standard deviation) are finite non-negative scalars (checked when concrete)."""
+    for field in ("gain", "noise"):
+        value = getattr(link, field)
+        if np.ndim(value) != 0:
+            raise ModelSpecificationError(f"link '{link.name}': {field} must be a scalar, got shape {np.shape(value)}")
+        v = concrete(value)
+        if v is not None and not (np.isfinite(v) and v >= 0):
+            what = "the standard deviation of the noise" if field == "noise" else "the message's gain"
+            raise ModelSpecificationError(
+                f"link '{link.name}': {field} ({what}) must be finite and >= 0, got {float(v)!r}"
+            )
 
 
 @dataclasses.dataclass(frozen=True)
@@ -56,6 +77,7 @@ class Descending:
             object.__setattr__(self, "name", f"{self.source}->{self.target}")
         if self.outputs is not None:
             object.__setattr__(self, "outputs", tuple(self.outputs))
+        _check_message(self)
 
     def __call__(self, actions: dict) -> dict:
         if self.fn is None:
@@ -83,6 +105,7 @@ class Ascending:
         object.__setattr__(self, "conditional", as_conditional(self.conditional, f"link '{self.name}'"))
         if self.prediction is not None:
             object.__setattr__(self, "prediction", as_conditional(self.prediction, f"link '{self.name}', prediction"))
+        _check_message(self)
 
     @property
     def precision(self) -> Any:

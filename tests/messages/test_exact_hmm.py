@@ -41,6 +41,36 @@ def _numpyro_log_marginal(A, B, D, obs, acts, A_deps, B_deps) -> float:
     return float(lp)
 
 
+def _brute_force_filter(A, B, D, obs, acts, A_deps, B_deps):
+    """p(s_t | o_{1:t}) on the joint grid and ln p(o_t | o_{1:t-1}), by summing p(s_{1:t}, o_{1:t}) over every path."""
+    import itertools
+
+    A, B, D = [np.asarray(a, float) for a in A], [np.asarray(b, float) for b in B], [np.asarray(d, float) for d in D]
+    obs, acts = [np.asarray(o) for o in obs], np.asarray(acts)
+    grid = list(itertools.product(*(range(len(d)) for d in D)))
+    T = obs[0].shape[0]
+
+    def lik(s, t):
+        return np.prod([A[m][(obs[m][t],) + tuple(s[f] for f in deps)] for m, deps in enumerate(A_deps)])
+
+    def trans(s_prev, s, t):
+        return np.prod([B[f][(s[f],) + tuple(s_prev[d] for d in deps) + (acts[t - 1, f],)] for f, deps in enumerate(B_deps)])
+
+    filtered, log_ev, prev_total = [], [], 1.0
+    for t in range(T):
+        joint = np.zeros(tuple(len(d) for d in D))
+        for path in itertools.product(grid, repeat=t + 1):
+            p = np.prod([D[f][path[0][f]] for f in range(len(D))]) * lik(path[0], 0)
+            for k in range(1, t + 1):
+                p *= trans(path[k - 1], path[k], k) * lik(path[k], k)
+            joint[path[-1]] += p
+        total = joint.sum()
+        filtered.append(joint / total)
+        log_ev.append(np.log(total / prev_total))
+        prev_total = total
+    return np.stack(filtered), np.asarray(log_ev)
+
+
 @pytest.mark.parametrize("T", [1, 3])
 def test_hmm_filter_log_marginal_matches_numpyro_enumeration(T):
     m = random_model(7, **MODEL)
@@ -52,6 +82,13 @@ def test_hmm_filter_log_marginal_matches_numpyro_enumeration(T):
     ref = _numpyro_log_marginal(A, B, D, obs, acts, m["A_dependencies"], m["B_dependencies"])
     np.testing.assert_allclose(float(res.marginal_loglik), ref, atol=1e-4, rtol=1e-5)
     assert res.filtered_joint.shape == (T, 3, 2, 2)
+    # every step's filtered joint and marginals against brute-force enumeration of all state paths
+    joint_ref, log_ev_ref = _brute_force_filter(A, B, D, obs, acts, m["A_dependencies"], m["B_dependencies"])
+    np.testing.assert_allclose(np.asarray(res.filtered_joint), joint_ref, atol=1e-5)
+    np.testing.assert_allclose(np.asarray(res.log_evidence), log_ev_ref, atol=1e-4)
+    for f in range(3):
+        axes = tuple(1 + g for g in range(3) if g != f)
+        np.testing.assert_allclose(np.asarray(res.filtered_marginals[f]), joint_ref.sum(axis=axes), atol=1e-5)
     np.testing.assert_allclose(np.asarray(res.filtered_joint.reshape(T, -1).sum(-1)), 1.0, atol=1e-5)
     if T == 1:  # one step: exact_posterior gives the same evidence and marginals
         marg, _, log_z = cat.exact_posterior(A, [o[0] for o in obs], D, m["A_dependencies"])

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from aihgm.messages.free_energy import gaussian_free_energy, gaussian_prediction_errors
-from aihgm.messages.gaussian import LinearGaussianParams, kalman_filter, laplace_update, reflex_torque
+from aihgm.components.impedance import impedance_torque
+from aihgm.messages.gaussian import LinearGaussianParams, action_gradient, kalman_filter, laplace_update, reflex_torque
 
 lgssm = pytest.importorskip("dynamax.linear_gaussian_ssm.inference")
 
@@ -84,6 +85,18 @@ def test_reflex_is_impedance_control_with_precisions_as_gains():
     kp, kd = jnp.asarray(rng.uniform(10, 300, size=5), dtype=jnp.float32), jnp.asarray(rng.uniform(1, 20, size=5), dtype=jnp.float32)
     tau = reflex_torque(q, qd, q_set, kp, kd)
     np.testing.assert_allclose(np.asarray(tau), np.asarray(kp * (q_set - q) - kd * qd), rtol=1e-5, atol=1e-4)
+    # it is -dF/da at a = 0 of the precision-weighted proprioceptive free energy (the active-inference reading)
+    F = lambda a: 0.5 * jnp.sum(kp * (q + a - q_set) ** 2) + 0.5 * jnp.sum(kd * (qd + a) ** 2)  # noqa: E731
+    np.testing.assert_allclose(np.asarray(action_gradient(F, jnp.zeros(5))), np.asarray(tau), rtol=1e-5, atol=1e-3)
     # doubling the position precision doubles the stiffness term
     tau2 = reflex_torque(q, jnp.zeros(5), q_set, 2 * kp, kd)
     np.testing.assert_allclose(np.asarray(tau2), np.asarray(2 * kp * (q_set - q)), rtol=1e-5, atol=1e-4)
+    # with an effort limit it is the joint level's component, clipped, in NumPy as in JAX
+    effort = np.full(5, 20.0, dtype=np.float32)
+    clipped = reflex_torque(q, qd, q_set, kp, kd, effort)
+    np.testing.assert_allclose(np.asarray(clipped), np.clip(np.asarray(tau), -20.0, 20.0), rtol=1e-6)
+    assert np.any(np.abs(np.asarray(tau)) > 20.0)  # the clip is exercised
+    ref = impedance_torque(np.asarray(q_set), np.asarray(q), np.asarray(qd), np.asarray(kp), np.asarray(kd), effort)
+    np.testing.assert_allclose(np.asarray(clipped), ref, rtol=1e-6)
+    assert isinstance(jax.jit(reflex_torque)(q, qd, q_set, kp, kd), jax.Array)
+

@@ -61,7 +61,7 @@ def test_states_and_policies_match_pymdp(algo, seed):
     # the variational free energy each reports
     _, info_ours = ours.infer_states(obs, ours.D, return_info=True, **kw)
     _, info_theirs = theirs.infer_states(obs, theirs.D, return_info=True, **kw)
-    _close([info_ours["vfe"]], [info_theirs["vfe"]], tol=1e-3)
+    _close([info_ours["vfe"]], [info_theirs["vfe"]])
 
 
 def test_fpi_over_time_with_empirical_priors_and_history():
@@ -133,3 +133,15 @@ def test_agent_is_a_pytree_that_jits():
     _close([q_pi, neg_efe], [q_theirs, g_theirs])
     leaves = jax.tree_util.tree_leaves(ours)
     assert all(isinstance(x, jax.Array) for x in leaves)
+
+
+def test_time_indexed_C_with_policy_len_equal_to_batch_size_matches_pymdp():
+    """C[m] of shape (policy_len, num_obs) with policy_len == batch_size: time-indexed for both (A unbatched)."""
+    model = random_model(3)
+    C = [np.stack([c, -2 * c]) for c in model["C"]]
+    ours, theirs = _pair(model, C=C, policy_len=2, batch_size=2, gamma=2.0)
+    for m in range(len(C)):
+        assert ours.C[m].shape == theirs.C[m].shape == (2, 2, model["num_obs"][m])
+    obs = [o[:2] for o in _obs(model, np.random.default_rng(4), (BATCH,))]
+    qs = ours.infer_states(obs, ours.D)
+    _close(ours.infer_policies(qs), theirs.infer_policies(theirs.infer_states(obs, theirs.D)))

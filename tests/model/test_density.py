@@ -8,8 +8,8 @@ from scipy import stats
 
 from aihgm.model import (
     Ascending, Categorical, CategoricalLikelihood, CategoricalPolicy, CategoricalPrior, CategoricalTransition,
-    ComponentPolicy, Continuous, Descending, GaussianPrior, HierarchicalModel, Level, LinearGaussianLikelihood,
-    LinearGaussianTransition, log_joint, sample,
+    ComponentPolicy, Continuous, Descending, GaussianPrior, HierarchicalModel, Level, LinearGaussian,
+    LinearGaussianLikelihood, LinearGaussianTransition, log_joint, sample,
 )
 
 RNG = np.random.default_rng(0)
@@ -135,3 +135,103 @@ def test_log_joint_rejects_malformed_trajectory():
     bad = {"ctx": dict(traj["ctx"]), "fast": {**traj["fast"], "s": traj["fast"]["s"][:4]}}
     with pytest.raises(ModelSpecificationError, match="level 'fast', factor 'o'.*expected \\(4,\\)"):
         log_joint(model, bad)
+
+
+def test_descending_map_with_declared_outputs_matches_scipy():
+    """Descending(fn, outputs): the lower level's context is fn(upper action), held over the upper period; here a
+    continuous set point W[:, g] and a categorical mode 1 - g, read by an initial prior, a transition and a policy."""
+    period, T = 3, 18
+    W = np.array([[1.0, -2.0], [0.5, 3.0]])  # set point of each upper action (columns)
+    M = np.array([[0.3, -0.4], [0.0, 0.2]])  # action offset per mode
+    F, P_x, K, P_u, P_y = np.array([[0.8, 0.1], [0.0, 0.7]]), 30.0, np.array([[-0.5, 0.0], [0.0, -0.5]]), 40.0, 16.0
+    B_c, D_c, E = _stochastic(2, 2), _stochastic(2), _stochastic(2, 2)
+    upper = Level("plan", states=[Categorical("c", 2)], actions=[Categorical("g", 2)],
+                  transitions={"c": CategoricalTransition(B_c, ["c"])}, initial_states={"c": CategoricalPrior(D_c)},
+                  policies={"g": CategoricalPolicy(E, ["c"])}, period=period)
+    lower = Level("arm", states=[Continuous("x", 2)], actions=[Continuous("u", 2)],
+                  transitions={"x": LinearGaussianTransition("x", F, P_x, inputs={"target": 0.2 * np.eye(2)})},
+                  initial_states={"x": LinearGaussian({"target": np.eye(2)}, 4.0)},
+                  policies={"u": LinearGaussian({"x": K, "mode": M}, P_u)},
+                  sees=[Continuous("y", 2)], likelihoods={"y": LinearGaussianLikelihood({"x": np.eye(2)}, P_y)})
+    link = Descending("plan", "arm", fn=lambda a: {"target": jnp.asarray(W)[:, a["g"]], "mode": 1 - a["g"]},
+                      outputs=[Continuous("target", 2), Categorical("mode", 2)])
+    model = HierarchicalModel([lower, upper], [link])
+    traj = sample(model, jax.random.PRNGKey(11), T)
+    g = np.asarray(traj["plan"]["g"])
+    x, u, y = (np.asarray(traj["arm"][k], dtype=float) for k in ("x", "u", "y"))
+    target = W[:, np.repeat(g, period)].T  # (T, 2): held over the upper level's period
+    mode = 1 - np.repeat(g, period)
+    I2 = np.eye(2)
+    expected = {
+        "arm/initial/x": _mvn(x[0], target[0], 4.0 * I2),
+        "arm/transition/x": sum(_mvn(x[t], F @ x[t - 1] + 0.2 * target[t], P_x * I2) for t in range(1, T)),
+        "arm/policy/u": sum(_mvn(u[t], K @ x[t] + M[:, mode[t]], P_u * I2) for t in range(T)),
+        "arm/likelihood/y": sum(_mvn(y[t], x[t], P_y * I2) for t in range(T)),
+    }
+    got = log_joint(model, traj)
+    for name, value in expected.items():
+        assert float(got[name]) == pytest.approx(value, rel=2e-4, abs=2e-3), name
+    # the context is a function of the upper actions only: a trajectory with the other action scores differently
+    flipped = {"plan": {**traj["plan"], "g": 1 - traj["plan"]["g"]}, "arm": traj["arm"]}
+    assert float(log_joint(model, flipped)["arm/transition/x"]) != pytest.approx(expected["arm/transition/x"], rel=1e-3)
+
+
+def test_transition_reading_the_previous_observation_matches_first_principles():
+    """p(s_k | s_{k-1}, o_{k-1}) (categorical, B[s', s, o]) and x_k = F x_{k-1} + G y_{k-1} (Gaussian)."""
+    T = 20
+    B = _stochastic(3, 3, 2)  # B[s_k, s_{k-1}, o_{k-1}]
+    A, D = _stochastic(2, 3), _stochastic(3)
+    cat_level = Level("cat", states=[Categorical("s", 3)], sees=[Categorical("o", 2)],
+                      transitions={"s": CategoricalTransition(B, ["s", "o"])}, initial_states={"s": CategoricalPrior(D)},
+                      likelihoods={"o": CategoricalLikelihood(A, ["s"])})
+    model = HierarchicalModel([cat_level])
+    traj = sample(model, jax.random.PRNGKey(5), T)
+    s, o = np.asarray(traj["cat"]["s"]), np.asarray(traj["cat"]["o"])
+    got = log_joint(model, traj)
+    want = sum(np.log(B[s[k], s[k - 1], o[k - 1]]) for k in range(1, T))
+    assert float(got["cat/transition/s"]) == pytest.approx(want, rel=1e-5)
+    assert float(got["cat/likelihood/o"]) == pytest.approx(sum(np.log(A[o[k], s[k]]) for k in range(T)), rel=1e-5)
+    # the observation at k, not k-1, would give another number (the test can tell them apart)
+    assert want != pytest.approx(sum(np.log(B[s[k], s[k - 1], o[k]]) for k in range(1, T)), rel=1e-3)
+
+    F, G, P_x, P_y = np.array([[0.9, 0.0], [0.1, 0.8]]), np.array([[0.3], [-0.2]]), 25.0, 9.0
+    gauss = Level("g", states=[Continuous("x", 2)], sees=[Continuous("y", 1)],
+                  transitions={"x": LinearGaussianTransition("x", F, P_x, inputs={"y": G})},
+                  initial_states={"x": GaussianPrior([0.5, -0.5], 1.0)},
+                  likelihoods={"y": LinearGaussianLikelihood({"x": [[1.0, 1.0]]}, P_y)})
+    model = HierarchicalModel([gauss])
+    traj = sample(model, jax.random.PRNGKey(6), T)
+    x, y = (np.asarray(traj["g"][k], dtype=float) for k in ("x", "y"))
+    got = log_joint(model, traj)
+    want = sum(_mvn(x[k], F @ x[k - 1] + G @ y[k - 1], P_x * np.eye(2)) for k in range(1, T))
+    assert float(got["g/transition/x"]) == pytest.approx(want, rel=2e-4, abs=2e-3)
+
+
+def test_scalar_mean_is_broadcast_to_the_factor_dimension():
+    lv = Level("one", states=[Continuous("x", 2)], transitions={"x": LinearGaussianTransition("x", np.eye(2), 4.0)},
+               initial_states={"x": GaussianPrior(0.5, 2.0)})
+    model = HierarchicalModel([lv])
+    np.testing.assert_array_equal(model.level("one").initial_states["x"].offset, [0.5, 0.5])
+    traj = sample(model, jax.random.PRNGKey(1), 6)
+    x = np.asarray(traj["one"]["x"], dtype=float)
+    assert x.shape == (6, 2)
+    got = log_joint(model, traj)
+    assert float(got["one/initial/x"]) == pytest.approx(_mvn(x[0], [0.5, 0.5], 2.0 * np.eye(2)), rel=1e-5)
+
+
+def test_log_joint_checks_categorical_values():
+    from aihgm.model import ModelSpecificationError
+
+    model, _ = categorical_model(4)
+    traj = sample(model, jax.random.PRNGKey(0), 8)
+    out_of_range = {"ctx": dict(traj["ctx"]), "fast": {**traj["fast"], "s": traj["fast"]["s"].at[3].set(3)}}
+    with pytest.raises(ModelSpecificationError, match=r"level 'fast', factor 's': value 3 is outside 0\.\.2"):
+        log_joint(model, out_of_range)
+    negative = {"ctx": {**traj["ctx"], "g": traj["ctx"]["g"].at[0].set(-1)}, "fast": dict(traj["fast"])}
+    with pytest.raises(ModelSpecificationError, match=r"level 'ctx', factor 'g': value -1 is outside 0\.\.1"):
+        log_joint(model, negative)
+    floats = {"ctx": dict(traj["ctx"]), "fast": {**traj["fast"], "o": traj["fast"]["o"].astype(jnp.float32)}}
+    with pytest.raises(ModelSpecificationError, match=r"level 'fast', factor 'o': a categorical variable takes integer "
+                                                      r"values 0\.\.1; the trajectory has dtype float32"):
+        log_joint(model, floats)
+    assert np.isfinite(float(log_joint(model, traj)["total"]))

@@ -128,3 +128,57 @@ def test_context_name_collisions_and_link_modality():
         HierarchicalModel(three(), [Descending("stability", "joint")])
     with pytest.raises(E, match=r"link 'joint->stability': level 'stability' does not declare modality 'imu'"):
         HierarchicalModel(three(), [Ascending("joint", "stability", "imu", LinearGaussianLikelihood({"q": np.eye(2)}, 1.0))])
+
+
+def test_preferences_must_be_finite_log_preferences_over_categorical_outcomes():
+    ok = cat_level(preferences={"o": np.array([0.0, 2.0])})
+    assert np.array_equal(ok.C["o"], [0.0, 2.0])
+    cat_level(preferences={"o": np.zeros((3, 2))})  # time-indexed (T, n)
+    with pytest.raises(E, match=r"level 'fast', preferences of modality 'o': C has shape \(5,\); expected \(2,\) or \(T, 2\)"):
+        cat_level(preferences={"o": np.array([0.0, 1.0, np.nan, 2.0, 3.0])})
+    with pytest.raises(E, match=r"level 'fast', preferences of modality 'o': C has shape \(2, 2, 2\)"):
+        cat_level(preferences={"o": np.zeros((2, 2, 2))})
+    with pytest.raises(E, match=r"level 'fast', preferences of modality 'o': log preferences must be finite"):
+        cat_level(preferences={"o": np.array([0.0, np.nan])})
+    with pytest.raises(E, match=r"level 'fast', preferences of modality 'o': log preferences must be finite"):
+        cat_level(preferences={"o": np.array([[0.0, 1.0], [-np.inf, 0.0]])})
+    with pytest.raises(E, match=r"level 'joint', preferences of modality 'proprioception'.*categorical modalities only"):
+        Level("joint", states=[Continuous("q", 2)], transitions={"q": LinearGaussianTransition("q", np.eye(2), 1.0)},
+              initial_states={"q": GaussianPrior(np.zeros(2), 1.0)}, sees=[Continuous("proprioception", 2)],
+              likelihoods={"proprioception": LinearGaussianLikelihood({"q": np.eye(2)}, 1.0)},
+              preferences={"proprioception": np.zeros(2)})
+    # replacing the named part C goes through the same check
+    model = HierarchicalModel([ok])
+    assert np.array_equal(model.replace("fast/C/o", np.array([1.0, 0.0])).get("fast/C/o"), [1.0, 0.0])
+    with pytest.raises(E, match=r"level 'fast', preferences of modality 'o': log preferences must be finite"):
+        model.replace("fast/C/o", np.array([np.inf, 0.0]))
+
+
+@pytest.mark.parametrize("link", [lambda **kw: Descending("slow", "fast", **kw),
+                                  lambda **kw: Ascending("fast", "slow", "o", CategoricalLikelihood(np.eye(2), ["s"]), **kw)])
+def test_message_gain_and_noise_must_be_finite_and_non_negative(link):
+    assert link(gain=0.0, noise=0.5).gain == 0.0  # a cut message with noise is allowed
+    with pytest.raises(E, match=r"link '(slow->fast|fast->slow)': noise \(the standard deviation of the noise\) must be "
+                                r"finite and >= 0, got -2\.0"):
+        link(gain=1.0, noise=-2.0)
+    with pytest.raises(E, match=r"link '.*': gain \(the message's gain\) must be finite and >= 0, got -1\.0"):
+        link(gain=-1.0)
+    with pytest.raises(E, match=r"gain .* got nan"):
+        link(gain=np.nan)
+    with pytest.raises(E, match=r"noise .* got inf"):
+        link(noise=np.inf)
+    with pytest.raises(E, match=r"gain must be a scalar"):
+        link(gain=np.ones(2))
+
+
+def test_replacing_a_message_gain_with_a_negative_value_is_rejected():
+    fast = cat_level("fast")
+    slow = Level("slow", states=[Categorical("c", 2)], actions=[Categorical("g", 2)],
+                 transitions={"c": CategoricalTransition(np.eye(2), ["c"])}, initial_states={"c": CategoricalPrior([0.5, 0.5])},
+                 policies={"g": CategoricalTransition(np.eye(2), ["c"])}, period=2)
+    model = HierarchicalModel([fast, slow], [Descending("slow", "fast")])
+    assert model.replace("slow->fast/gain", 0.5).get("slow->fast/gain") == 0.5
+    with pytest.raises(E, match=r"link 'slow->fast': gain .* got -0\.5"):
+        model.replace("slow->fast/gain", -0.5)
+    with pytest.raises(E, match=r"link 'slow->fast': noise .* got -1\.0"):
+        model.replace("slow->fast/noise", -1.0)

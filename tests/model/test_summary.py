@@ -6,6 +6,7 @@ import jax
 import numpy as np
 import pytest
 
+from aihgm.model.diagram import edges
 from aihgm.model import (
     Ascending, Categorical, CategoricalLikelihood, CategoricalPolicy, CategoricalPrior, CategoricalTransition,
     ComponentPolicy, Continuous, Descending, GaussianPrior, HierarchicalModel, Level, LinearGaussian,
@@ -21,7 +22,7 @@ def toy():
                               "phase": CategoricalTransition(np.full((3, 3), 1 / 3), ["phase"])},
                  initial_states={"regime": CategoricalPrior([0.5, 0.5]), "phase": CategoricalPrior(np.full(3, 1 / 3))},
                  policies={"switch": CategoricalPolicy(np.full((2, 2), 0.5), ["regime"])},
-                 sees=[Continuous("x_hat", 1)], preferences={"x_hat": np.array([0.0])}, period=50)
+                 sees=[Continuous("x_hat", 1)], period=50)
     fast = Level("motor", states=[Continuous("x", 1)], actions=[Continuous("u", 1)],
                  transitions={"x": LinearGaussian({"x": [[0.9]], "u": [[0.1]]}, 100.0)},
                  initial_states={"x": GaussianPrior([0.0], 1.0)},
@@ -51,11 +52,35 @@ def test_diagrams_contain_every_edge():
     assert mer.startswith("flowchart BT") and mer.count("==>") == 2 and "subgraph motor" in mer
 
 
+def test_diagrams_draw_edges_into_initial_states_and_actions():
+    """A context-dependent D (p(s_0 | c_0)) and initial action prior (p(a_0 | c_0)) are edges of the graph."""
+    upper = Level("task", states=[Categorical("goal", 2)], actions=[Categorical("cmd", 2)],
+                  transitions={"goal": CategoricalTransition(np.eye(2), ["goal"])},
+                  initial_states={"goal": CategoricalPrior([0.5, 0.5])},
+                  policies={"cmd": CategoricalPolicy(np.eye(2), ["goal"])}, period=5)
+    lower = Level("body", states=[Categorical("pose", 3), Continuous("x", 1)], actions=[Categorical("move", 2)],
+                  transitions={"pose": CategoricalTransition(np.full((3, 3), 1 / 3), ["pose"]),
+                               "x": LinearGaussian({"x": [[1.0]]}, 10.0)},
+                  initial_states={"pose": CategoricalPrior(np.array([[0.8, 0.1], [0.1, 0.1], [0.1, 0.8]]), ["cmd"]),
+                                  "x": GaussianPrior([0.0], 1.0)},
+                  policies={"move": CategoricalPolicy(np.full((2, 3), 0.5), ["pose"])},
+                  initial_actions={"move": CategoricalPrior(np.array([[0.9, 0.2], [0.1, 0.8]]), ["cmd"])})
+    model = HierarchicalModel([lower, upper], [Descending("task", "body")])
+    got = set(edges(model))
+    assert ("task.cmd", "body.pose", "descending") in got  # only D uses the context: this edge is D's
+    assert ("task.cmd", "body.move", "descending") in got  # only the initial action prior uses it
+    assert not any(v == "body.x" and u.startswith("task.") for u, v, _ in got)  # x's prior has no parents
+    dot = model.to_dot()
+    assert '"task.cmd" -> "body.pose" [style=bold, label="descending"]' in dot
+    assert '"task.cmd" -> "body.move" [style=bold, label="descending"]' in dot
+    assert model.to_mermaid().count("==>") == 2
+
+
 def test_named_parts_and_replace():
     model = toy()
     parts = model.parts()
     for path in ["motor/precision/y", "motor/precision/x", "motor/precision/u", "motor/component/u",
-                 "context/B/regime", "context/D/phase", "context/C/x_hat", "context->motor", "motor->context",
+                 "context/B/regime", "context/D/phase", "context->motor", "motor->context",
                  "motor->context/precision", "context/period"]:
         assert path in parts, path
     assert model.get("motor/precision/y") == 25.0
@@ -79,5 +104,5 @@ def test_pymdp_views():
     assert lv.B_dependencies == {"regime": ("regime", "phase"), "phase": ("phase",)}
     assert lv.B_dependencies_index == {"regime": (0, 1), "phase": (1,)}
     assert lv.B_controls == {"regime": "switch", "phase": None}
-    assert set(lv.D) == {"regime", "phase"} and list(lv.C) == ["x_hat"]
+    assert set(lv.D) == {"regime", "phase"} and lv.C == {}  # C only for categorical modalities (test_errors)
     assert toy().level("motor").A == {}
