@@ -36,6 +36,8 @@ class Step:
     t_land: float
     v0: np.ndarray | None = None  # (ẋ, ẏ, ψ̇) at t_lift of a step re-targeted in the air (None: from rest)
     airborne: bool = False  # the step starts mid-swing (a re-target): no lift phase, horizontal motion at once
+    normal_start: np.ndarray | None = None  # ground normal under the foot at lift-off (None: level)
+    normal_end: np.ndarray | None = None  # ground normal expected at the foothold
 
 
 def retarget(step: Step, t: float, end, t_land: float, height: float, lift_fraction: float = 0.15) -> Step:
@@ -47,13 +49,14 @@ def retarget(step: Step, t: float, end, t_land: float, height: float, lift_fract
     """
     end = np.array(end, float)
     if t <= step.t_lift:
-        return Step(step.side, step.start, end, step.stance, step.t_lift, t_land, step.v0, step.airborne)
+        return Step(step.side, step.start, end, step.stance, step.t_lift, t_land, step.v0, step.airborne,
+                    step.normal_start, step.normal_end)
     dt = 1e-3
     here = swing_pose(step, t, height, lift_fraction)
     before = swing_pose(step, t - dt, height, lift_fraction)
     v = (here - before) / dt
     v[3] = ((here[3] - before[3] + np.pi) % (2 * np.pi) - np.pi) / dt
-    return Step(step.side, here, end, step.stance, t, t_land, v[[0, 1, 3]], True)
+    return Step(step.side, here, end, step.stance, t, t_land, v[[0, 1, 3]], True, step.normal_start, step.normal_end)
 
 
 def minimum_jerk(s):

@@ -41,7 +41,7 @@ class WalkParams:
     preview_dt: float = 0.01  # s, the preview controller's sample
     preview_time: float = 1.6  # s
     timing: gait.Timing = field(default_factory=gait.Timing)
-    limits: StepLimits = field(default_factory=lambda: StepLimits(max_forward=0.30, max_turn_out=0.30))
+    limits: StepLimits = field(default_factory=lambda: StepLimits(max_forward=0.30, max_turn_out=0.40, max_turn_in=0.20))
     pelvis_drop: float = 0.0  # m below the initial standing height
     gravity_ff: bool = True
     dcm_gain: float = 0.5  # commanded CoM shift per m of DCM error (estimate − reference)
@@ -56,7 +56,7 @@ class WalkParams:
     recover_filter: float = 0.4  # the DCM error's low-pass weight per tick
     recover_swing_left: float = 0.30  # s
     recover_ss_time: float = 0.60  # s
-    recover_ds_time: float = 0.10  # s
+    recover_ds_time: float = 0.15  # s
     recover_steps: int = 2  # steps after the re-aimed one that keep the short timing
     reach_forward: float = 0.45  # m, reachable foothold relative to the stance foot (its frame)
     reach_backward: float = 0.40
@@ -68,6 +68,9 @@ class WalkParams:
     leg_damping: tuple = (("HipYaw", 40.0), ("HipRoll", 150.0), ("HipPitch", 150.0), ("KneePitch", 70.0))  # N·m·s/rad
     early_touchdown: bool = True  # a swing foot's F/T contact late in the swing ends the step at once
     early_touchdown_phase: float = 0.9  # of the swing, from which a contact counts as the landing
+    terrain_deadband: float = 0.035  # rad: a measured sole tilt below it is taken as level ground
+    land_compliance_time: float = 0.0  # s after a touchdown with the landed ankle soft, adopting the ground's attitude
+    land_ankle_gain: float = 0.15  # ankle pitch/roll stiffness scale during that time
     touchdown_depth: float = 0.0  # m below the foothold that the swing foot aims at by its landing
     late_touchdown_wait: float = 0.2  # s a landing may be delayed while the swing foot feels no ground
     late_touchdown_recovery_only: bool = True  # ... only in recovery steps
@@ -96,8 +99,14 @@ class JointCommand:
         return np.clip(self.kp * (q_d - q_hat) + self.kd * (self.dq - dq_hat) + self.tau, -effort, effort)
 
 
-def _pose(foot) -> np.ndarray:
-    return np.array(foot, float)
+def tilt_matrix(normal) -> np.ndarray:
+    """The smallest rotation taking the vertical ẑ to ``normal`` (the sole on a plane, before its yaw)."""
+    n = np.asarray(normal, float) / np.linalg.norm(normal)
+    axis = np.cross([0.0, 0.0, 1.0], n)
+    s = np.linalg.norm(axis)
+    if s < 1e-9:
+        return np.eye(3)
+    return pin.exp3(axis / s * np.arctan2(s, n[2]))
 
 
 class WalkingController:
@@ -169,6 +178,8 @@ class WalkingController:
             pos, R = st.soles[s]
             self.feet[s] = np.array([pos[0], pos[1], pos[2], np.arctan2(R[1, 0], R[0, 0])])
         self.ground = float(np.mean([self.feet[s][2] for s in SIDES]))
+        self.normal = {s: np.array([0.0, 0.0, 1.0]) for s in SIDES}  # ground normal under each planted foot
+        self.landed = {s: -1.0 for s in SIDES}  # time of each foot's last touchdown
         self.pelvis_height = st.pelvis[2] - self.ground - self.p.pelvis_drop
         self.com_height = st.com[2] - self.ground - self.p.pelvis_drop
         self.pc = PreviewController(self.p.preview_dt, self.com_height, self.p.preview_time)
@@ -226,11 +237,14 @@ class WalkingController:
         p, tm, lim = self.p, self.p.timing, self.p.limits
         self._planned_target = self.target.copy()
         feet = {s: self.feet[s].copy() for s in SIDES}
+        normals = {s: self.normal[s].copy() for s in SIDES}
         stance_side = other(first_swing)
         steps, t = [], t_first_lift
         if first is not None:
             steps.append(first)
             feet[first.side] = first.end.copy()
+            if first.normal_end is not None:
+                normals[first.side] = first.normal_end.copy()
             stance_side = first.side
             t = first.t_land + (p.recover_ds_time if quick else tm.ds_time)
         arrived_once = False
@@ -239,13 +253,16 @@ class WalkingController:
             nxt, arrived = next_footstep(self._foothold_of(feet, stance_side), self.target, self.heading, lim)
             swing = nxt.side
             start = feet[swing].copy()
-            end = np.array([nxt.x, nxt.y, feet[stance_side][2], nxt.yaw])
+            n = normals[stance_side]  # the ground is taken to continue in the stance foot's plane
+            dz = -(n[0] * (nxt.x - feet[stance_side][0]) + n[1] * (nxt.y - feet[stance_side][1])) / n[2]
+            end = np.array([nxt.x, nxt.y, feet[stance_side][2] + dz, nxt.yaw])
             zmp = self._stance_zmp(feet, stance_side)
             fast = quick > 0
             quick -= 1
             ss, ds = (p.recover_ss_time, p.recover_ds_time) if fast else (tm.ss_time, tm.ds_time)
-            steps.append(gait.Step(swing, start, end, zmp, t, t + ss))
+            steps.append(gait.Step(swing, start, end, zmp, t, t + ss, normal_start=normals[swing].copy(), normal_end=n.copy()))
             feet[swing] = end
+            normals[swing] = n
             stance_side = swing
             t += ss + ds
             if arrived:
@@ -281,12 +298,18 @@ class WalkingController:
         pos, R = self.state.soles[side]
         return np.array([pos[0], pos[1], pos[2], np.arctan2(R[1, 0], R[0, 0])])
 
+    def _measured_normal(self, side: str) -> np.ndarray:
+        n = np.array(self.state.soles[side][1][:, 2], float)
+        return n if np.arccos(np.clip(n[2], -1.0, 1.0)) > self.p.terrain_deadband else np.array([0.0, 0.0, 1.0])
+
     def _touchdown(self, step: gait.Step, replan: bool = True) -> None:
         # the plan lives in the estimator's frame: both feet where leg odometry puts them now (the landed foot's
         # real landing error, the stance foot's slip), so the CoM reference and its estimate compare like with like
+        self.landed[step.side] = self.time
         if self.p.measured_feet:
             for s in SIDES:
                 self.feet[s] = self._measured_foot(s)
+                self.normal[s] = self._measured_normal(s)
         else:
             self.feet[step.side] = step.end.copy()
         self.steps_taken += 1
@@ -448,9 +471,19 @@ class WalkingController:
                     phase = (t - swing.t_lift) / (swing.t_land - swing.t_lift)
                     pose = pose.copy()
                     pose[2] -= p.touchdown_depth * gait.minimum_jerk((phase - 0.6) / 0.4)[0]
+                phase = min(max((t - swing.t_lift) / (swing.t_land - swing.t_lift), 0.0), 1.0)
+                n0 = swing.normal_start if swing.normal_start is not None else np.array([0.0, 0.0, 1.0])
+                n1 = swing.normal_end if swing.normal_end is not None else np.array([0.0, 0.0, 1.0])
+                normal = (1 - phase) * n0 + phase * n1
             else:
                 pose = self.feet[s]
-            soles[s] = (pose[:3], yaw_matrix(pose[3]))
+                if t - self.landed[s] < p.land_compliance_time and self.state is not None:
+                    # the soft ankle lets the sole settle: follow the measured attitude and height
+                    m = self._measured_foot(s)
+                    self.feet[s][2] = m[2]
+                    self.normal[s] = self._measured_normal(s)
+                normal = self.normal[s]
+            soles[s] = (pose[:3], tilt_matrix(normal) @ yaw_matrix(pose[3]))
             yaws.append(pose[3])
         yaw = float(yaws[0] + wrap(yaws[1] - yaws[0]) / 2) if len(yaws) == 2 else float(yaws[0])
         ground = float(np.mean([self.feet[s][2] for s in SIDES]))
@@ -483,7 +516,14 @@ class WalkingController:
         if swing is not None and p.swing_inertia_ff and swing.side in self.sides:
             tau += p.swing_inertia_ff * self._swing_inertia(swing, t)
         kd = self.kd_swing[swing.side] if swing is not None else self.kd
-        return JointCommand(q=q, dq=dq, tau=tau, kp=self.kp, kd=kd, period=p.period)
+        kp = self.kp
+        soft = [s for s in self.sides if t - self.landed[s] < p.land_compliance_time and not (swing and swing.side == s)]
+        if soft and p.land_ankle_gain != 1.0:
+            kp = kp.copy()
+            for s in soft:
+                for j in ("AnklePitch", "AnkleRoll"):
+                    kp[self.joints.index(s + j)] *= p.land_ankle_gain
+        return JointCommand(q=q, dq=dq, tau=tau, kp=kp, kd=kd, period=p.period)
 
     def _swing_inertia(self, swing: gait.Step, t: float) -> np.ndarray:
         """Torques M_ll q̈ on the swing leg's joints for the planned sole acceleration (pelvis taken as unaccelerated):
