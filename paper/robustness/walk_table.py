@@ -101,11 +101,26 @@ def write_md(results: dict) -> None:
         lines.append(f"| {spec['label']} | {len(rows)} | {ok} | {need} | {met} | {np.mean(speeds):.2f} |" if speeds else
                      f"| {spec['label']} | {len(rows)} | {ok} | {need} | {met} | – |")
     lines += ["", "Controller: ZMP preview control (cart-table, 1.6 s preview) + whole-body IK on the real CoM, swing leg solved",
-              "from the estimated pelvis, footholds re-anchored on leg odometry at each touchdown, DCM feedback 0.5 on the",
-              "commanded CoM; 0.70 s single / 0.15 s double support, steps ≤ 0.30 m. No step adjustment, no contact-timed",
-              "landing, no stump model yet: every push, incline, plate, obstacle and amputation trial falls at the first",
-              "disturbance (the amputated robot at ≈ 1 s, on its first weight shift onto the stump). Random-target failures",
-              "are targets 1–2 m behind: turning on the spot (≤ 0.42 rad per two steps) outlasts the 10 + 3·d s limit."]
+              "from the estimated pelvis with raised swing-leg damping and an inertial feedforward M q̈ for the planned sole",
+              "acceleration, footholds re-anchored on leg odometry at each touchdown (a foot F/T contact in the last 10 % of",
+              "a swing ends the step), DCM feedback 0.5 (clipped at 3 cm) on the commanded CoM; 0.70 s single / 0.15 s",
+              "double support, steps ≤ 0.30 m, turning ≤ 0.40 rad out / 0.20 rad in per step. Push recovery: when the",
+              "low-passed DCM error (estimate − preview reference) exceeds 7.5 cm the CoM reference restarts from the",
+              "estimate and the swing (or next) foot is re-aimed at u = ξ(T) − b, ξ(T) the DCM predicted at its touchdown",
+              "(T ≤ 0.3 s), b the nominal DCM offset, clipped to 0.45 m forward / 0.40 m back / 0.17–0.45 m wide; two",
+              "more steps follow with 0.6 s single support.",
+              "",
+              "What limits the rest: a push from behind (+0.49 m/s on top of 0.3 m/s walking) needs a first step longer",
+              "than the 0.45 m the leg reaches in 0.3 s at this pelvis height; in 7/10 the following steps trail the DCM",
+              "and the robot falls 1.5–5 s after the push (the re-aimed swings land late or short). The random-target",
+              "failure (seed 18) falls at 10.9 s on a target 1.9 m behind; one partial-autonomy seed falls at 39 s. On the ramp the robot climbs (footholds on the stance foot's measured",
+              "plane, `adopt_terrain`, off by default) but stalls with its CoM behind the uphill foot and falls backward;",
+              "adopting the measured sole attitude also took a foot rolled on its edge for a 13° slope on flat ground, so",
+              "it is off. On the plate a foot straddling its 6 mm edge reads up to −1.7 kN on its F/T and cannot lift",
+              "(wedged against the plate's side face). The 25 cm boxes are not stepped over: the robot walks into the",
+              "first and falls. The amputee has no stump model yet (the stump is left out of estimator, IK and gait) and",
+              "falls on its first weight shift. Mean speed stays ≈ 0.25 m/s: 0.6 s/0.1 s timing or 0.36 m steps made",
+              "the flat walk fall (1–3/10)."]
     OUT_MD.write_text("\n".join(lines) + "\n")
 
 

@@ -245,3 +245,82 @@ def test_whole_body_ik_puts_the_real_com_and_soles_on_their_targets(kin):
             np.testing.assert_allclose(d.oMf[kin.sole[s]].rotation, soles[s][1], atol=1e-5)
         np.testing.assert_allclose(pin.centerOfMass(m, d, sol)[:2], com[:2], atol=1e-5)
         np.testing.assert_allclose(q[fixed], q_nom[fixed])
+
+
+# -- push recovery, touchdown handling, terrain (issue 6, second round) ---------------------------------------
+
+
+def test_retarget_keeps_the_swing_continuous_and_lands_on_the_new_foothold():
+    st = gait.Step("left", np.array([0.0, 0.1, 0.0, 0.0]), np.array([0.3, 0.1, 0.0, 0.0]), np.zeros(2), 1.0, 1.7)
+    t = 1.3
+    new = gait.retarget(st, t, np.array([0.5, 0.2, 0.0, 0.1]), 1.6, 0.07)
+    h = 1e-3
+    before = gait.swing_pose(st, t, 0.07)
+    np.testing.assert_allclose(gait.swing_pose(new, t, 0.07), before, atol=1e-9)  # position continuous
+    v_old = (gait.swing_pose(st, t + h, 0.07) - gait.swing_pose(st, t - h, 0.07)) / (2 * h)
+    v_new = (gait.swing_pose(new, t + h, 0.07) - gait.swing_pose(new, t, 0.07)) / h
+    np.testing.assert_allclose(v_new[:2], v_old[:2], atol=0.02)  # horizontal velocity continuous
+    np.testing.assert_allclose(gait.swing_pose(new, 1.6, 0.07), [0.5, 0.2, 0.0, 0.1], atol=1e-9)
+    # before lift-off only the foothold and the landing time change
+    early = gait.retarget(st, 0.9, np.array([0.4, 0.1, 0.0, 0.0]), 1.5, 0.07)
+    assert early.t_lift == st.t_lift and not early.airborne
+
+
+def _walker_in_single_support(push_velocity=(0.0, 0.0)):
+    """A walker mid-way through its first single support, its estimated CoM velocity offset by ``push_velocity``."""
+    from types import SimpleNamespace
+
+    from aihgm.components.locomotion import WalkingController, WalkParams
+
+    w = WalkingController(tuple(JOINT_NAMES), WalkParams())
+    prop = SimpleNamespace(q=np.array([NOMINAL_POSE[n] for n in JOINT_NAMES]), dq=np.zeros(len(JOINT_NAMES)),
+                           pelvis_orientation=np.array([1.0, 0, 0, 0]), pelvis_gyro=np.zeros(3),
+                           foot_force={s: np.array([0.0, 0.0, -680.0]) for s in SIDES})
+    w._init(prop)
+    w.set_target(3.0, 0.0)
+    w._begin_walking()
+    step = w.steps[0]
+    w.time = step.t_lift + 0.2
+    w.pc.reset(step.stance + np.array([0.0, 0.03 if step.side == "right" else -0.03]))
+    st = SimpleNamespace(com=np.array([*w.pc.x[0], 1.0]), com_velocity=np.array([*push_velocity, 0.0]))
+    return w, step, st
+
+
+def test_capture_step_moves_the_foothold_with_the_dcm_and_keeps_the_legs_apart():
+    """u = ξ_T − b: a DCM error Δv/ω at the re-aim moves the foothold by Δv/ω · e^{ωT}, T the time to touchdown."""
+    w0, step0, st0 = _walker_in_single_support()
+    om = np.sqrt(9.81 / w0.com_height)
+    w0._recover(st0, om)
+    calm = w0.steps[0].end[:2].copy()
+    w, step, st = _walker_in_single_support(push_velocity=(0.3, 0.0))
+    w._recover(st, om)
+    pushed = w.steps[0]
+    T = pushed.t_land - w.time
+    assert T <= w.p.recover_swing_left + 1e-9  # the recovery step lands sooner
+    stance = w.feet[other_side(pushed.side)]
+    shift = rot(stance[3]).T @ (pushed.end[:2] - calm)  # in the stance foot's frame (where the clipping acts)
+    expected = rot(stance[3]).T @ np.array([0.3 / om * np.exp(om * T), 0.0])  # the DCM error carried to touchdown
+    assert shift[0] == pytest.approx(expected[0], rel=1e-6) and shift[0] > 0.1  # the foothold moves by exactly that
+    local = rot(stance[3]).T @ (pushed.end[:2] - stance[:2])
+    sgn = 1.0 if pushed.side == "left" else -1.0
+    assert sgn * local[1] >= w.p.reach_width_min - 1e-9 and local[0] <= w.p.reach_forward + 1e-9
+    # a large error is clipped to what the leg reaches
+    w2, _, st2 = _walker_in_single_support(push_velocity=(3.0, -3.0))
+    w2._recover(st2, om)
+    s2 = w2.steps[0]
+    local2 = rot(stance[3]).T @ (s2.end[:2] - w2.feet[other_side(s2.side)][:2])
+    assert local2[0] == pytest.approx(w2.p.reach_forward)
+
+
+def other_side(side):
+    return "right" if side == "left" else "left"
+
+
+def test_tilt_matrix_puts_the_sole_normal_on_the_ground_normal():
+    from aihgm.components.locomotion.walker import tilt_matrix
+
+    n = np.array([-np.sin(0.087), 0.0, np.cos(0.087)])
+    R = tilt_matrix(n)
+    np.testing.assert_allclose(R[:, 2], n, atol=1e-12)
+    np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-12)
+    np.testing.assert_allclose(tilt_matrix([0, 0, 1.0]), np.eye(3))

@@ -42,3 +42,10 @@ def test_target_parsing():
 
     with pytest.raises(ValueError):
         walk.parse_target("1;2")
+
+
+def test_push_from_the_front_while_walking_is_caught_by_stepping(tmp_path):
+    """The paper's push (J = 100, 66.7 N·s) from the front at 3 s while walking 4 m: the capture-point step
+    adjustment re-aims the swing foot, the robot stays up and still reaches its target."""
+    summary = walk.run(seed=0, out_dir=str(tmp_path), extra={"target": "4,0"}, perturbations=["push=100,from=front,at=3"])
+    assert not summary["fell"] and summary["success"]

@@ -68,11 +68,14 @@ class WalkParams:
     leg_damping: tuple = (("HipYaw", 40.0), ("HipRoll", 150.0), ("HipPitch", 150.0), ("KneePitch", 70.0))  # N·m·s/rad
     early_touchdown: bool = True  # a swing foot's F/T contact late in the swing ends the step at once
     early_touchdown_phase: float = 0.9  # of the swing, from which a contact counts as the landing
+    adopt_terrain: bool = False  # take the measured sole attitude at touchdown as the ground's (off: a foot rolled on
+    # its edge at touchdown was taken for a 13° slope and toppled the random-target runs; no gain measured on the ramp)
     terrain_deadband: float = 0.035  # rad: a measured sole tilt below it is taken as level ground
     land_compliance_time: float = 0.0  # s after a touchdown with the landed ankle soft, adopting the ground's attitude
     land_ankle_gain: float = 0.15  # ankle pitch/roll stiffness scale during that time
     touchdown_depth: float = 0.0  # m below the foothold that the swing foot aims at by its landing
-    late_touchdown_wait: float = 0.2  # s a landing may be delayed while the swing foot feels no ground
+    late_touchdown_wait: float = 0.0  # s a landing may be delayed while the swing foot feels no ground (0: off;
+    # 0.2 s helped single recovery steps land but cost 6/10 partial-autonomy runs)
     late_touchdown_recovery_only: bool = True  # ... only in recovery steps
     swing_inertia_ff: float = 1.0  # swing leg feedforward M_leg q̈_d for the planned sole acceleration (0: off)
     swing_from_estimate: bool = True  # swing leg IK from the estimated pelvis pose
@@ -300,6 +303,8 @@ class WalkingController:
 
     def _measured_normal(self, side: str) -> np.ndarray:
         n = np.array(self.state.soles[side][1][:, 2], float)
+        if not self.p.adopt_terrain:
+            return np.array([0.0, 0.0, 1.0])
         return n if np.arccos(np.clip(n[2], -1.0, 1.0)) > self.p.terrain_deadband else np.array([0.0, 0.0, 1.0])
 
     def _touchdown(self, step: gait.Step, replan: bool = True) -> None:
