@@ -5,8 +5,10 @@ Each tick it
 2. (re)plans footsteps toward the target (:mod:`.footsteps`) at every touchdown and lays them on a timeline
    (:mod:`.gait`) whose ZMP reference is piecewise linear (held on the stance foot, moving in double support);
 3. advances the cart-table ZMP preview controller (:mod:`.preview`) four 10 ms samples, giving the CoM reference;
-   a DCM feedback term (estimate vs reference) shifts the commanded CoM, and the capture-point error moves the next
-   foothold (clipped);
+   a DCM feedback term (estimate vs reference, clipped) shifts the commanded CoM; when the low-passed DCM error
+   exceeds a threshold (a push) the reference restarts from the estimate and the swing (or next) foot is re-aimed at
+   the capture point u = ξ(T) − b, landing sooner, with two quick steps after it (:meth:`_recover`); a foot's F/T
+   contact late in its swing ends the step early (:meth:`_early_touchdown`);
 4. solves the whole-body IK (:mod:`.wbik`): the *real* multi-body CoM on the reference, both soles on their
    footholds or swing trajectory, the pelvis upright at its height with the gait's yaw;
 5. returns joint set points for the end of the tick, their rate (the joint level ramps between ticks) and
