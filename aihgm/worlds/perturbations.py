@@ -1,10 +1,11 @@
 """Declared perturbations, by name: each is a parameter of the world it is applied to.
 
-    obstacles              three 5 kg boxes in the robot's path (in front of the door in ``box-door``)
+    obstacles              three free 5 kg boxes, 0.25 m cubes with cardboard friction 0.5, in the robot's path
+                           (in front of the door in ``box-door``)
     push=J[,from=S][,at=T] the seed's pelvis push with impulse parameter J N·s (impulse 2J/3), from the
                            front/back/left/right, starting at T s
     incline=DEG            an up-then-down ramp of two planks pitched ±DEG
-    glass=MU               a low-friction plate (default MU 0.3) in the path
+    glass=MU               a 2 mm low-friction plate (default MU 0.3) in the path
     amputate=right|left    the foot removed: the shank stump touches the ground
     noise=SIGMA[,velocity=SIGMA_V]  joint encoder noise, standard deviation in rad (world default 0.001), and
                            of the joint velocity sensors in rad/s (world default 0.01)
@@ -26,7 +27,8 @@ from aihgm.worlds.scene import add_free_box, add_static_box, quat_about
 OBSTACLE_MASS = 5.0
 OBSTACLE_SIZE = (0.25, 0.25, 0.25)
 RAMP_LENGTH, RAMP_THICKNESS, RAMP_WIDTH = 0.75, 0.04, 1.0
-GLASS_SIZE = (1.0, 1.0, 0.006)
+GLASS_SIZE = (1.0, 1.0, 0.002)  # a 2 mm sheet: the test is its friction, not a step (a 6 mm edge wedged feet)
+OBSTACLE_FRICTION = 0.5  # cardboard on the floor; with priority, so the floor's 1.5 does not win
 
 
 @dataclass(frozen=True)
@@ -119,7 +121,9 @@ def parse_perturbation(text: str) -> Perturbation:
 
 def add_obstacles(spec: mujoco.MjSpec, layout: Layout) -> None:
     for i, (x, y) in enumerate(layout.obstacles):
-        add_free_box(spec, f"obstacle{i}", OBSTACLE_SIZE, (x, y, OBSTACLE_SIZE[2] / 2), OBSTACLE_MASS, rgba=(0.9, 0.7, 0.1, 1))
+        body = add_free_box(spec, f"obstacle{i}", OBSTACLE_SIZE, (x, y, OBSTACLE_SIZE[2] / 2), OBSTACLE_MASS,
+                            rgba=(0.9, 0.7, 0.1, 1), friction=OBSTACLE_FRICTION)
+        body.geoms[0].priority = 1
 
 
 def add_incline(spec: mujoco.MjSpec, layout: Layout, degrees: float) -> None:

@@ -85,6 +85,21 @@ def test_obstacles_are_three_free_5kg_boxes_resting_on_the_floor():
         body = sim.model.body(f"obstacle{i}")
         assert body.mass[0] == pytest.approx(5.0)
         np.testing.assert_allclose(sim.data.xpos[body.id], [x, y, 0.125], atol=2e-3)
+    # Cardboard friction 0.5 against the floor: 0.3 g of push does not move a box, 0.7 g slides it at 0.2 g
+    # (in the open floor of ``flat``; by the door a box would soon meet the wall).
+    sim = Simulator(build_world("flat", ["obstacles"]))
+    stand(sim, 0.5)
+    slid = {}
+    for i, share in ((0, 0.3), (1, 0.7)):
+        body = sim.model.body(f"obstacle{i}").id
+        start = sim.data.xpos[body][0]
+        for _ in range(250):
+            sim.data.xfrc_applied[body, 0] = share * 9.81 * 5.0  # a test probe, not the robot
+            stand(sim, sim.dt)
+        sim.data.xfrc_applied[body] = 0.0
+        slid[share] = sim.data.xpos[body][0] - start
+    assert abs(slid[0.3]) < 0.005
+    assert slid[0.7] == pytest.approx(0.5 * 0.2 * 9.81 * 0.5**2, rel=0.15)
 
 
 def test_incline_rises_and_falls_at_the_declared_slope():
