@@ -324,3 +324,78 @@ def test_tilt_matrix_puts_the_sole_normal_on_the_ground_normal():
     np.testing.assert_allclose(R[:, 2], n, atol=1e-12)
     np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-12)
     np.testing.assert_allclose(tilt_matrix([0, 0, 1.0]), np.eye(3))
+
+
+# -- the amputee's stump (issue 6, third round) ---------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def amputee():
+    from aihgm.sim.simulator import Simulator
+    from aihgm.worlds import build_world
+
+    sim = Simulator(build_world("flat", ["amputate=right"]), seed=0)
+    return sim, RobotKinematics(sim.joints)
+
+
+def test_amputee_model_drops_the_foot_mass_and_puts_the_stump_under_the_ankle(amputee):
+    """Pinocchio's model of the amputee weighs what MuJoCo's does, and its stump contact point is STUMP_RADIUS
+    straight below the ankle-pitch joint, where the shank capsule touches a floor."""
+    import mujoco
+    import pinocchio as pin
+    from aihgm.components.locomotion.leg_ik import STUMP_RADIUS
+
+    sim, kin = amputee
+    assert kin.amputated == ("right",)
+    assert kin.mass == pytest.approx(mujoco.mj_getTotalmass(sim.model), abs=1e-6)
+    assert RobotKinematics(JOINT_NAMES).mass - kin.mass == pytest.approx(2.27, abs=0.2)
+    R = sim.data.body("pelvis").xmat.reshape(3, 3)
+    full = kin.configuration(sim.data.body("pelvis").xpos, R, sim.sense().q, out=pin.neutral(kin.model))
+    pin.computeJointJacobians(kin.model, kin.data, full)
+    pin.updateFramePlacements(kin.model, kin.data)
+    ankle = sim.data.body("rightAnklePitchLink").xpos
+    np.testing.assert_allclose(kin.contact_point(kin.data, "right"), ankle - [0.0, 0.0, STUMP_RADIUS], atol=2e-3)
+    # the contact Jacobian is that of the body point at the contact: a finite difference of that point agrees
+    J = kin.contact_jacobian(kin.data, "right")
+    dv = np.zeros(kin.model.nv)
+    dv[kin.model.joints[kin.model.getJointId("rightKneePitch")].idx_v] = 1e-6
+    M_before = kin.data.oMf[kin.contact["right"]].copy()
+    point_local = M_before.actInv(kin.contact_point(kin.data, "right"))
+    q2 = pin.integrate(kin.model, full, dv)
+    pin.framesForwardKinematics(kin.model, kin.data, q2)
+    moved = kin.data.oMf[kin.contact["right"]].act(point_local)
+    np.testing.assert_allclose((moved - M_before.act(point_local)) / 1e-6, J @ (dv / 1e-6), atol=1e-4)
+
+
+def test_estimator_infers_the_stump_load_and_contact_from_the_foot_sensor(amputee):
+    """No F/T on the stump: its load is the weight the foot does not carry; it touches down only where kinematics
+    (from the anchored foot) put it on the ground."""
+    from types import SimpleNamespace
+    from aihgm.components.locomotion.estimator import BaseEstimator
+
+    sim, kin = amputee
+    est = BaseEstimator(kin)
+    prop = sim.sense()
+    weight = kin.mass * 9.81
+    fake = SimpleNamespace(**{**prop.__dict__, "foot_force": {"left": np.array([0.0, 0.0, -0.3 * weight])}})
+    assert est.loads(fake)["right"] == pytest.approx(0.7 * weight)
+    st = est.initialise(fake)
+    assert st.contact["left"] and not st.contact["right"]  # the start pose holds the stump 4 cm up
+    assert st.soles["right"][0][2] > 0.03
+
+
+def test_amputee_stands_on_foot_and_stump():
+    """From the start pose (the stump in the air) the walker puts the stump down, detects it and stands on foot and
+    stump, with the stump carrying weight, for 6 s."""
+    from aihgm.tasks.walk import WalkRun
+
+    run = WalkRun(1, ["amputate=right"])
+    sim, walker = run.sim, run.walker
+    loads = []
+    for k in range(int(6.0 / sim.dt)):
+        run.step()
+        assert sim.pelvis_position()[2] > 0.95 and sim.pelvis_tilt() < np.deg2rad(10.0)
+        if sim.time > 2.0 and k % 20 == 0:
+            loads.append(walker.state.load["right"])
+            assert walker.state.contact["right"] and walker.state.contact["left"]
+    assert 100.0 < np.mean(loads) < 0.6 * walker.kin.mass * 9.81
+    assert walker.feet["right"][2] == pytest.approx(0.0, abs=0.02)

@@ -1,7 +1,9 @@
 """Base state estimation from what the stability level may see: pelvis IMU, foot force/torque, joint-state belief.
 
 * Orientation: the pelvis IMU's orientation (and its gyro for the angular rate).
-* Contact: a foot is in contact while its sensed normal load exceeds ``contact_load`` (with hysteresis).
+* Contact: a foot is in contact while its sensed normal load exceeds ``contact_load`` (with hysteresis). A leg
+  without a force sensor (an amputee's stump, whose contact point is the shank capsule's end) is given the load
+  the sensed feet do not carry, m g − Σ f_z (the robot's weight from the model, vertical acceleration neglected).
 * Position (leg odometry): a foot that comes into contact is anchored where kinematics put it at that instant;
   while anchored, pelvis = anchor − R·r_sole(q), with r_sole the sole centre relative to the pelvis from forward
   kinematics. With both feet down the two estimates are averaged, weighted by load.
@@ -37,8 +39,9 @@ class BaseState:
 
 class BaseEstimator:
     def __init__(self, kin: RobotKinematics, start_pelvis=(0.0, 0.0, 1.0), contact_load: float = 120.0,
-                 release_load: float = 60.0):
+                 release_load: float = 60.0, stump_height: float = 0.02):
         self.kin = kin
+        self.stump_height = stump_height  # m, above the anchored foot's ground at which a stump may touch down
         self.contact_load, self.release_load = contact_load, release_load
         self.pelvis = np.array(start_pelvis, float)
         self.anchors: dict = {s: None for s in SIDES}
@@ -51,11 +54,13 @@ class BaseEstimator:
         """Start on both feet: the pelvis at ``pelvis_xy`` and a height such that the lowest sole is at z = 0."""
         R = quat_wxyz_to_matrix(prop.pelvis_orientation)
         rel = self._relative_soles(prop, R)
-        low = min(rel[s][0][2] for s in SIDES)
+        sensed = [s for s in SIDES if s in prop.foot_force] or list(SIDES)
+        low = min(rel[s][0][2] for s in sensed)
         self.pelvis = np.array([pelvis_xy[0], pelvis_xy[1], -low])
-        for s in SIDES:
-            self.anchors[s] = self.pelvis + rel[s][0]
-            self.contact[s] = True
+        for s in SIDES:  # a leg without a sensor is down only if kinematics puts it on the ground
+            down = s in sensed or rel[s][0][2] - low < 0.01
+            self.anchors[s] = self.pelvis + rel[s][0] if down else None
+            self.contact[s] = down
         return self.update(prop)
 
     def _relative_soles(self, prop, R):
@@ -65,16 +70,30 @@ class BaseEstimator:
         q[kin.q_index] = prop.q
         pin.computeJointJacobians(kin.model, kin.data, q)
         pin.updateFramePlacements(kin.model, kin.data)
-        return {s: (kin.data.oMf[kin.sole[s]].translation.copy(), kin.data.oMf[kin.sole[s]].rotation.copy()) for s in SIDES}
+        return {s: (kin.contact_point(kin.data, s), kin.data.oMf[kin.contact[s]].rotation.copy()) for s in SIDES}
+
+    def loads(self, prop) -> dict:
+        """Normal load per leg: a foot's F/T, or for a leg without one the weight the sensed feet do not carry."""
+        load = {s: -float(prop.foot_force[s][2]) for s in SIDES if s in prop.foot_force}
+        rest = max(self.kin.mass * 9.81 - sum(load.values()), 0.0)
+        for s in SIDES:
+            load.setdefault(s, rest)
+        return load
 
     def update(self, prop, expected_contact: dict | None = None) -> BaseState:
         """``expected_contact`` (side -> bool) lets the walker veto a contact (a swing foot brushing the ground)."""
         kin, m, d = self.kin, self.kin.model, self.kin.data
         R = quat_wxyz_to_matrix(prop.pelvis_orientation)
         rel = self._relative_soles(prop, R)  # also leaves the Jacobians of this configuration in d
-        load = {s: (-float(prop.foot_force[s][2]) if s in prop.foot_force else 0.0) for s in SIDES}
+        load = self.loads(prop)
+        # a leg without a sensor newly touches down only where kinematics from an anchored foot put it near the
+        # ground (its load is inferred, so a foot's F/T dropout must not make it a contact; with no foot anchored it waits)
+        ref = [s for s in SIDES if s in prop.foot_force and self.anchors[s] is not None]
         for s in SIDES:
             allowed = True if expected_contact is None else expected_contact.get(s, True)
+            if s not in prop.foot_force and not self.contact[s]:
+                height = min(((self.pelvis + rel[s][0])[2] - self.anchors[f][2] for f in ref), default=np.inf)
+                allowed = allowed and height < self.stump_height
             if self.contact[s]:
                 self.contact[s] = load[s] > self.release_load
             else:
@@ -107,7 +126,7 @@ class BaseEstimator:
             if top > 0 and load[s] < 0.3 * top:  # a foot barely loaded may be sliding or lifting: no velocity evidence
                 continue
             wgt = np.sqrt(max(load[s], 1.0) / max(top, 1.0))
-            J = pin.getFrameJacobian(m, d, kin.sole[s], pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[:3]
+            J = kin.contact_jacobian(d, s)
             A.append(wgt * J[:, :3]), b.append(-wgt * (J @ v))
         A, b = np.vstack(A), np.concatenate(b)
         v_local = np.linalg.lstsq(A, b, rcond=None)[0]  # base linear velocity in the pelvis frame

@@ -18,6 +18,7 @@ from aihgm.body.pinocchio_model import load_pinocchio
 
 LEG_JOINTS = ("HipYaw", "HipRoll", "HipPitch", "KneePitch", "AnklePitch", "AnkleRoll")
 SIDES = ("left", "right")
+STUMP_RADIUS = 0.055  # m, the shank capsule's radius: its end is a sphere about the ankle-pitch joint
 
 
 def yaw_matrix(yaw: float) -> np.ndarray:
@@ -38,6 +39,14 @@ def quat_wxyz_to_matrix(q: np.ndarray) -> np.ndarray:
     ])
 
 
+def _descends(model, joint: int, ancestor: int) -> bool:
+    while joint > 0:
+        joint = model.parents[joint]
+        if joint == ancestor:
+            return True
+    return False
+
+
 class RobotKinematics:
     """Pinocchio's model of the robot with a name map to the simulator's joint order (a missing joint stays 0)."""
 
@@ -51,11 +60,46 @@ class RobotKinematics:
         self.leg_q = {s: np.array([m.joints[m.getJointId(s + j)].idx_q for j in LEG_JOINTS]) for s in SIDES}
         self.leg_v = {s: np.array([m.joints[m.getJointId(s + j)].idx_v for j in LEG_JOINTS]) for s in SIDES}
         self.lower, self.upper = m.lowerPositionLimit.copy(), m.upperPositionLimit.copy()
-        self.mass = float(pin.computeTotalMass(m))
-        self.q = pin.neutral(m)
         # leg joint -> position in the simulator's arrays (or -1 when missing, e.g. an amputated ankle)
         where = {n: i for i, n in enumerate(self.joints)}
         self.leg_in_sim = {s: np.array([where.get(s + j, -1) for j in LEG_JOINTS]) for s in SIDES}
+        # an amputated foot (its ankle roll missing from the simulator): its mass leaves the model, and the shank
+        # capsule's end, a sphere of STUMP_RADIUS about the ankle-pitch joint (frame "{side}_stump", on the shank),
+        # touches the ground at its lowest point, STUMP_RADIUS straight below that centre (not on the shank's axis:
+        # the shank leans ~0.5 rad, which puts the axis end 2.6 cm behind the real contact); an intact leg's contact
+        # point is its sole centre
+        self.amputated = tuple(s for s in SIDES if f"{s}AnkleRoll" not in where)
+        self.stump = {}
+        for s in self.amputated:
+            roll = m.getJointId(f"{s}AnkleRoll")
+            for j in range(1, m.njoints):
+                if j == roll or _descends(m, j, roll):
+                    m.inertias[j] = pin.Inertia.Zero()
+            knee = m.getJointId(f"{s}KneePitch")
+            end = m.jointPlacements[m.getJointId(f"{s}AnklePitch")].translation
+            parent_frame = m.getFrameId(f"{s}KneePitchLink")
+            self.stump[s] = m.addFrame(pin.Frame(f"{s}_stump", knee, parent_frame, pin.SE3(np.eye(3), end),
+                                                 pin.FrameType.OP_FRAME))
+        if self.amputated:
+            self.data = m.createData()
+        self.contact = {s: self.stump.get(s, self.sole[s]) for s in SIDES}
+        self._below = np.array([0.0, 0.0, -STUMP_RADIUS])
+        self.mass = float(pin.computeTotalMass(m))
+        self.q = pin.neutral(m)
+
+    def contact_point(self, data, side: str) -> np.ndarray:
+        """World position of the leg's ground contact (frames placed in ``data``): its sole centre, or the stump
+        sphere's lowest point."""
+        p = data.oMf[self.contact[side]].translation
+        return p + self._below if side in self.stump else p.copy()
+
+    def contact_jacobian(self, data, side: str) -> np.ndarray:
+        """3 × nv world-aligned Jacobian of the body point at the contact (Jacobians computed in ``data``): a rolling
+        stump's material contact point moves as v_centre + ω × r, r = −STUMP_RADIUS ẑ."""
+        J = pin.getFrameJacobian(self.model, data, self.contact[side], pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        if side not in self.stump:
+            return J[:3]
+        return J[:3] - pin.skew(self._below) @ J[3:]
 
     def configuration(self, pelvis_pos, pelvis_R, q_joints: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         """Pinocchio configuration from a pelvis pose and the simulator-ordered joint vector."""

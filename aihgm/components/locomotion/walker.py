@@ -21,7 +21,7 @@ target.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pinocchio as pin
@@ -82,6 +82,17 @@ class WalkParams:
     swing_inertia_ff: float = 1.0  # swing leg feedforward M_leg q̈_d for the planned sole acceleration (0: off)
     swing_from_estimate: bool = True  # swing leg IK from the estimated pelvis pose
     measured_feet: bool = True  # re-anchor the footholds on the estimator's feet at each touchdown
+    # an amputee (a leg whose contact is its stump, a point): the ZMP rests on the stump point in its stance, with
+    # this slower timing and shorter steps
+    amputee_timing: gait.Timing = field(default_factory=lambda: gait.Timing(
+        ss_time=0.8, ds_time=0.6, start_time=1.0, end_time=0.6, swing_height=0.05))
+    amputee_max_forward: float = 0.10  # m
+    amputee_stump_ss_time: float = 0.35  # s, single support on the stump (the foot swinging)
+    amputee_stump_share: float = 0.2  # standing, the ZMP this far from the foot toward the stump
+    # on the stump the CoM drifts (no ankle): every step is placed by the capture point, the step adjustment firing
+    # at this low-passed DCM error (instead of ``recover_threshold``), its steps with ``amputee_recover_ss_time``
+    amputee_recover_threshold: float = 0.025  # m
+    amputee_recover_ss_time: float = 0.70  # s
 
 
 @dataclass
@@ -119,9 +130,17 @@ class WalkingController:
 
     def __init__(self, joints: tuple[str, ...], params: WalkParams = WalkParams(), start=(0.0, 0.0, 0.0),
                  arm_setpoints: dict | None = None):
-        self.joints, self.p = tuple(joints), params
+        self.joints = tuple(joints)
         self.kin = RobotKinematics(self.joints)
-        self.sides = tuple(s for s in SIDES if np.all(self.kin.leg_in_sim[s] >= 0))
+        self.stump = self.kin.amputated  # legs ending in a stump (a point contact, no F/T sensor)
+        if self.stump:
+            params = replace(params, timing=params.amputee_timing,
+                             limits=replace(params.limits, max_forward=params.amputee_max_forward),
+                             recover_threshold=params.amputee_recover_threshold,
+                             recover_ss_time=params.amputee_recover_ss_time)
+        self.p = params
+        self.sides = SIDES  # every leg is placed by the IK (a stump by its end point)
+        self.foot_sides = tuple(s for s in SIDES if s not in self.stump)  # legs with a foot (sole pose, F/T)
         self.ik = WholeBodyIK(self.kin, iterations=params.ik_iterations)
         self.leg_ik = LegIK(self.kin)
         self.leg_ik_q: dict = {}
@@ -182,6 +201,9 @@ class WalkingController:
         for s in SIDES:
             pos, R = st.soles[s]
             self.feet[s] = np.array([pos[0], pos[1], pos[2], np.arctan2(R[1, 0], R[0, 0])])
+        for s in self.stump:  # a stump hanging above the ground is put down on the feet's ground
+            if self.foot_sides:
+                self.feet[s][2] = float(np.mean([self.feet[f][2] for f in self.foot_sides]))
         self.ground = float(np.mean([self.feet[s][2] for s in SIDES]))
         self.normal = {s: np.array([0.0, 0.0, 1.0]) for s in SIDES}  # ground normal under each planted foot
         self.landed = {s: -1.0 for s in SIDES}  # time of each foot's last touchdown
@@ -190,7 +212,8 @@ class WalkingController:
         self.pc = PreviewController(self.p.preview_dt, self.com_height, self.p.preview_time)
         self.pc.reset(st.com[:2])
         self.c = st.com[:2].copy()
-        self.knots = gait.zmp_knots(0.0, st.com[:2], [], st.com[:2], 0.0)
+        self.knots = gait.zmp_knots(0.0, st.com[:2], [], self._rest_zmp(self.feet) if self.stump else st.com[:2],
+                                    self.p.timing.start_time if self.stump else 0.0)
         self.mode = "stand"
         self.final_planned = False
         self.ik.seed(st.pelvis, st.R, np.asarray(prop.q, float))
@@ -202,7 +225,17 @@ class WalkingController:
         for name, angle in self.arms.items():
             self.q_fixed[self.joints.index(name)] = angle
         self.dcm_error = np.zeros(2)
+        self._stump_down = {s for s in self.stump if st.contact.get(s)}
         self.initialised = True
+
+    def _rest_zmp(self, feet) -> np.ndarray:
+        """Where the ZMP rests standing: the feet's midpoint, or for an amputee ``amputee_stump_share`` of the way
+        from the foot to the stump (the stump bears no moment, so the foot keeps the weight and the CoP margin)."""
+        mid = (feet["left"][:2] + feet["right"][:2]) / 2
+        if not self.stump or not self.foot_sides:
+            return mid
+        s, f = self.stump[0], self.foot_sides[0]
+        return feet[f][:2] + self.p.amputee_stump_share * (feet[s][:2] - feet[f][:2])
 
     def _midpoint(self) -> np.ndarray:
         return (self.feet["left"][:2] + self.feet["right"][:2]) / 2
@@ -230,6 +263,8 @@ class WalkingController:
     # -- planning ------------------------------------------------------------------------------------------------
     def _stance_zmp(self, feet, stance_side) -> np.ndarray:
         p = self.p
+        if stance_side in self.stump:  # a point contact: the ZMP is the point
+            return feet[stance_side][:2].copy()
         inward = -1.0 if stance_side == "left" else 1.0  # toward the other foot, in the stance foot's frame
         return feet[stance_side][:2] + rot(feet[stance_side][3]) @ np.array([p.zmp_forward, inward * p.zmp_inward])
 
@@ -265,6 +300,8 @@ class WalkingController:
             fast = quick > 0
             quick -= 1
             ss, ds = (p.recover_ss_time, p.recover_ds_time) if fast else (tm.ss_time, tm.ds_time)
+            if stance_side in self.stump:  # on a point the CoM cannot be held: a short single support
+                ss = min(ss, p.amputee_stump_ss_time)
             steps.append(gait.Step(swing, start, end, zmp, t, t + ss, normal_start=normals[swing].copy(), normal_end=n.copy()))
             feet[swing] = end
             normals[swing] = n
@@ -280,8 +317,7 @@ class WalkingController:
                 break
         self.final_planned = arrived_once and len(steps) > 0 and t <= horizon + 5.0
         self.steps = steps
-        mid = (feet["left"][:2] + feet["right"][:2]) / 2
-        self.knots = gait.zmp_knots(t_now, zmp_now, steps, mid, tm.end_time)
+        self.knots = gait.zmp_knots(t_now, zmp_now, steps, self._rest_zmp(feet), tm.end_time)
 
     @staticmethod
     def _foothold_of(feet, side) -> Foothold:
@@ -305,7 +341,7 @@ class WalkingController:
 
     def _measured_normal(self, side: str) -> np.ndarray:
         n = np.array(self.state.soles[side][1][:, 2], float)
-        if not self.p.adopt_terrain:
+        if not self.p.adopt_terrain or side in self.stump:
             return np.array([0.0, 0.0, 1.0])
         return n if np.arccos(np.clip(n[2], -1.0, 1.0)) > self.p.terrain_deadband else np.array([0.0, 0.0, 1.0])
 
@@ -394,9 +430,8 @@ class WalkingController:
         feet = {s: self.feet[s].copy() for s in SIDES}
         for later in self.steps:
             feet[later.side] = later.end
-        mid = (feet["left"][:2] + feet["right"][:2]) / 2
         zmp_now = gait.sample(self.knots, np.array([self.time]))[0]
-        self.knots = gait.zmp_knots(self.time, zmp_now, self.steps, mid, self.p.timing.end_time)
+        self.knots = gait.zmp_knots(self.time, zmp_now, self.steps, self._rest_zmp(feet), self.p.timing.end_time)
 
     def _early_touchdown(self, step: gait.Step) -> None:
         """The swing foot's F/T reports contact before the planned landing: the step ends now and the rest of the
@@ -425,6 +460,12 @@ class WalkingController:
                         swinging.side: self.time > swinging.t_lift + 0.6 * (swinging.t_land - swinging.t_lift)}
         st = self.est.update(prop, expected)
         self.state = st
+        for s in self.stump:  # the stump's first touchdown from the start pose: its foothold is where it landed
+            if s not in self._stump_down and st.contact.get(s) and self.mode == "stand":
+                self._stump_down.add(s)
+                self.feet[s] = self._measured_foot(s)
+                zmp_now = gait.sample(self.knots, np.array([self.time]))[0]
+                self.knots = gait.zmp_knots(self.time, zmp_now, [], self._rest_zmp(self.feet), self.p.timing.start_time)
         if swinging is not None:
             if not st.contact.get(swinging.side):
                 self._released = swinging  # the swing foot has left the ground
@@ -432,7 +473,7 @@ class WalkingController:
                     self.time > swinging.t_lift + p.early_touchdown_phase * (swinging.t_land - swinging.t_lift) and \
                     swinging.t_land - self.time > 0.02:
                 self._early_touchdown(swinging)
-        if self.mode == "stand" and self._wants_to_walk():
+        if self.mode == "stand" and self._wants_to_walk() and len(self._stump_down) == len(self.stump):
             self._begin_walking()
         if p.recover and self.mode == "walk" and self.steps:
             w = np.sqrt(GRAVITY / self.com_height)
@@ -453,7 +494,7 @@ class WalkingController:
         # step events at the end of this tick
         while self.steps and self.steps[0].t_land <= self.time + 1e-9:
             step = self.steps[0]
-            if p.late_touchdown_wait > 0 and step.side in self.sides and not st.contact.get(step.side) and \
+            if p.late_touchdown_wait > 0 and step.side in self.foot_sides and not st.contact.get(step.side) and \
                     (self.quick_left or not p.late_touchdown_recovery_only) and \
                     self._waited < p.late_touchdown_wait:
                 self._delay_landing(step)
@@ -505,7 +546,7 @@ class WalkingController:
             n = np.hypot(*shift)
             com_cmd -= shift * min(1.0, p.dcm_feedback_max / max(n, 1e-9))
         q = self.ik.solve(com_cmd, ground + self.pelvis_height, R_pelvis, soles, self.q_fixed, self.fixed_idx)
-        if swing is not None and p.swing_from_estimate and swing.side in self.sides:
+        if swing is not None and p.swing_from_estimate and swing.side in self.foot_sides:
             # the swing leg reaches its target from where the pelvis really is (leg odometry + IMU), so stance-leg
             # compliance (a sagging hip) does not carry the landing off the plan
             self.leg_ik.q[:] = self.ik.q
@@ -520,11 +561,11 @@ class WalkingController:
         self.q_set = q
         dq = (q - q_prev) / p.period
         tau = self._feedforward(swing) if p.gravity_ff else np.zeros(len(self.joints))
-        if swing is not None and p.swing_inertia_ff and swing.side in self.sides:
+        if swing is not None and p.swing_inertia_ff and swing.side in self.foot_sides:
             tau += p.swing_inertia_ff * self._swing_inertia(swing, t)
         kd = self.kd_swing[swing.side] if swing is not None else self.kd
         kp = self.kp
-        soft = [s for s in self.sides if t - self.landed[s] < p.land_compliance_time and not (swing and swing.side == s)]
+        soft = [s for s in self.foot_sides if t - self.landed[s] < p.land_compliance_time and not (swing and swing.side == s)]
         if soft and p.land_ankle_gain != 1.0:
             kp = kp.copy()
             for s in soft:
@@ -580,9 +621,12 @@ class WalkingController:
         for side, k in share.items():
             if k <= 0 or side not in self.sides:
                 continue
+            f = k * force
+            if side in self.stump:  # a stump carries a force at its contact point, no moment
+                total -= kin.contact_jacobian(d, side).T @ f
+                continue
             origin = d.oMf[kin.sole[side]].translation
             r = np.array([cop[side][0] - origin[0], cop[side][1] - origin[1], 0.0])
-            f = k * force
             wrench = np.concatenate([f, np.cross(r, f)])
             J = pin.getFrameJacobian(m, d, kin.sole[side], pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
             total -= J.T @ wrench

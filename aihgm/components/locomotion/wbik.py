@@ -9,7 +9,9 @@ their mass enters the CoM but they do not move for it). Tasks, stacked into one 
 
 Damped Gauss–Newton, Δv = (JᵀWJ + λ²I)⁻¹ JᵀW e, q ← q ⊕ Δv with the legs clipped at their limits, warm-started
 from the last solution: two iterations per 25 Hz tick keep the error below a millimetre on a walking gait.
-A foot left out of ``soles`` (amputated, or deliberately free) keeps its joint angles.
+A foot left out of ``soles`` (deliberately free) keeps its joint angles. An amputated leg's contact is a point (the
+stump, :attr:`RobotKinematics.stump`): its task is the 3-D position of that point (the stump sphere's lowest point; world-aligned Jacobian of its centre), solved
+with the hip roll, hip pitch and knee only (its hip yaw and the massless ankle keep their angles).
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ class WholeBodyIK:
         self.sides = tuple(sides)
         m = kin.model
         self.q = pin.neutral(m)
-        legs = np.concatenate([kin.leg_v[s] for s in self.sides])
+        legs = np.concatenate([kin.leg_v[s][1:4] if s in kin.stump else kin.leg_v[s] for s in self.sides])
         self.cols = np.concatenate([np.arange(6), legs])  # velocity columns solved for
         self.leg_q = np.concatenate([kin.leg_q[s] for s in self.sides])
         w = dict(foot=1.0, com=1.0, height=1.0, attitude=1.0)
@@ -59,6 +61,11 @@ class WholeBodyIK:
             Jc = pin.jacobianCenterOfMass(m, d, q, False)
             rows, errs = [], []
             for s, M_d in targets.items():
+                if s in kin.stump:
+                    fid = kin.stump[s]
+                    errs.append(wf * (M_d.translation - kin.contact_point(d, s)))
+                    rows.append(wf * pin.getFrameJacobian(m, d, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[:3, self.cols])
+                    continue
                 fid = kin.sole[s]
                 errs.append(wf * pin.log6(d.oMf[fid].actInv(M_d)).vector)
                 rows.append(wf * pin.getFrameJacobian(m, d, fid, pin.ReferenceFrame.LOCAL)[:, self.cols])
