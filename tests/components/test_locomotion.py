@@ -399,3 +399,27 @@ def test_amputee_stands_on_foot_and_stump():
             assert walker.state.contact["right"] and walker.state.contact["left"]
     assert 100.0 < np.mean(loads) < 0.6 * walker.kin.mass * 9.81
     assert walker.feet["right"][2] == pytest.approx(0.0, abs=0.02)
+
+
+def test_estimator_rolls_the_stump_anchor_with_the_shank():
+    """A stump that rolls (the shank turning about its sphere's centre on the ground) moves its contact point by
+    dθ × r ẑ: the anchored contact follows the rolling, so the pelvis estimate stays where it was."""
+    from types import SimpleNamespace
+    from aihgm.components.locomotion.estimator import BaseEstimator
+    from aihgm.components.locomotion.leg_ik import STUMP_RADIUS
+
+    joints = tuple(n for n in JOINT_NAMES if n != "rightAnkleRoll")
+    kin = RobotKinematics(joints)
+    est = BaseEstimator(kin)
+    q = np.array([NOMINAL_POSE[n] for n in joints])
+    foot = {"left": np.array([0.0, 0.0, -400.0])}
+    prop = SimpleNamespace(q=q, dq=np.zeros(len(q)), pelvis_orientation=np.array([1.0, 0.0, 0.0, 0.0]),
+                           pelvis_gyro=np.zeros(3), foot_force=foot)
+    est.initialise(prop)
+    est.contact["right"], est.anchors["right"] = True, None
+    first = est.update(prop)
+    anchor = first.anchors["right"].copy()
+    q2 = q.copy()
+    q2[joints.index("rightKneePitch")] += 0.1  # the shank pitches by 0.1 rad about y
+    second = est.update(SimpleNamespace(**{**prop.__dict__, "q": q2}))
+    assert second.anchors["right"][0] - anchor[0] == pytest.approx(0.1 * STUMP_RADIUS, rel=0.05)

@@ -7,6 +7,7 @@
 * Position (leg odometry): a foot that comes into contact is anchored where kinematics put it at that instant;
   while anchored, pelvis = anchor − R·r_sole(q), with r_sole the sole centre relative to the pelvis from forward
   kinematics. With both feet down the two estimates are averaged, weighted by load.
+* A stump's contact point rolls with it: its anchor moves by dθ × (0, 0, r) as the shank turns by dθ.
 * Velocity: the anchored feet do not move, J_sole [v_pelvis; ω; q̇] = 0, solved (least squares over the loaded
   feet) for the pelvis' linear velocity given ω from the gyro; the CoM velocity is then J_com [v; ω; q̇].
 
@@ -20,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from aihgm.components.locomotion.leg_ik import SIDES, RobotKinematics, quat_wxyz_to_matrix
+from aihgm.components.locomotion.leg_ik import SIDES, STUMP_RADIUS, RobotKinematics, quat_wxyz_to_matrix
 
 
 @dataclass
@@ -42,6 +43,8 @@ class BaseEstimator:
                  release_load: float = 60.0, stump_height: float = 0.02):
         self.kin = kin
         self.stump_height = stump_height  # m, above the anchored foot's ground at which a stump may touch down
+        self._shank = {s: None for s in kin.stump}  # the stump's shank attitude at the last update (rolling)
+        self._up = np.array([0.0, 0.0, STUMP_RADIUS])
         self.contact_load, self.release_load = contact_load, release_load
         self.pelvis = np.array(start_pelvis, float)
         self.anchors: dict = {s: None for s in SIDES}
@@ -101,6 +104,12 @@ class BaseEstimator:
         loaded = [s for s in SIDES if self.contact[s]]
         if not loaded:  # flight or a fall: keep the last pelvis estimate, pick the more loaded foot
             loaded = [max(SIDES, key=lambda s: load[s])]
+        # a stump rolls: its contact point (below the sphere's centre) moves by dθ × r_up as the shank turns by dθ
+        for s in kin.stump:
+            R_shank = rel[s][1]
+            if self.anchors[s] is not None and self._shank[s] is not None:
+                self.anchors[s] = self.anchors[s] + np.cross(pin.log3(R_shank @ self._shank[s].T), self._up)
+            self._shank[s] = R_shank
         # anchor newly loaded feet using the estimate from the feet already anchored
         anchored = [s for s in loaded if self.anchors[s] is not None]
         if anchored:

@@ -54,6 +54,7 @@ class WalkParams:
     # after it are re-planned with the shorter ``recover_ss_time``
     recover: bool = True
     recover_threshold: float = 0.075  # m, on the low-passed DCM error (normal walking stays below 0.055)
+    recover_threshold_lateral: float | None = None  # m, the threshold across the walking direction (None: the same)
     recover_reset_always: bool = False  # restart the CoM reference from the estimate at every re-aim of an event
     recover_filter: float = 0.4  # the DCM error's low-pass weight per tick
     recover_swing_left: float = 0.30  # s
@@ -87,11 +88,14 @@ class WalkParams:
     amputee_timing: gait.Timing = field(default_factory=lambda: gait.Timing(
         ss_time=0.8, ds_time=0.6, start_time=1.0, end_time=0.6, swing_height=0.05))
     amputee_max_forward: float = 0.10  # m
+    amputee_width: float = 0.36  # m, nominal lateral distance between foot and stump (0.26 fell sooner)
+    amputee_reach_width_min: float = 0.17  # m, a re-aimed step keeps at least this width
     amputee_stump_ss_time: float = 0.35  # s, single support on the stump (the foot swinging)
     amputee_stump_share: float = 0.2  # standing, the ZMP this far from the foot toward the stump
     # on the stump the CoM drifts (no ankle): every step is placed by the capture point, the step adjustment firing
     # at this low-passed DCM error (instead of ``recover_threshold``), its steps with ``amputee_recover_ss_time``
-    amputee_recover_threshold: float = 0.025  # m
+    amputee_recover_threshold: float = 0.025  # m, sagittal
+    amputee_recover_threshold_lateral: float = 0.075  # m
     amputee_recover_ss_time: float = 0.70  # s
 
 
@@ -135,8 +139,11 @@ class WalkingController:
         self.stump = self.kin.amputated  # legs ending in a stump (a point contact, no F/T sensor)
         if self.stump:
             params = replace(params, timing=params.amputee_timing,
-                             limits=replace(params.limits, max_forward=params.amputee_max_forward),
+                             limits=replace(params.limits, max_forward=params.amputee_max_forward,
+                                            width=params.amputee_width),
+                             reach_width_min=params.amputee_reach_width_min,
                              recover_threshold=params.amputee_recover_threshold,
+                             recover_threshold_lateral=params.amputee_recover_threshold_lateral,
                              recover_ss_time=params.amputee_recover_ss_time)
         self.p = params
         self.sides = SIDES  # every leg is placed by the IK (a stump by its end point)
@@ -479,10 +486,13 @@ class WalkingController:
             w = np.sqrt(GRAVITY / self.com_height)
             err = st.com[:2] + st.com_velocity[:2] / w - (self.pc.x[0] + self.pc.x[1] / w)
             self.err_f += p.recover_filter * (err - self.err_f)
-            if np.hypot(*self.err_f) > p.recover_threshold:
+            lateral = p.recover_threshold if p.recover_threshold_lateral is None else p.recover_threshold_lateral
+            local = rot(self._mean_yaw()).T @ self.err_f  # sagittal, lateral
+            size = np.hypot(local[0], local[1] * p.recover_threshold / lateral)  # on the sagittal threshold's scale
+            if size > p.recover_threshold:
                 self._recover(st, w, reset=p.recover_reset_always or not self.recovering)
                 self.recovering = True
-            elif np.hypot(*self.err_f) < 0.5 * p.recover_threshold:
+            elif size < 0.5 * p.recover_threshold:
                 self.recovering = False
         # the CoM reference: preview samples over this tick
         n_sub = int(round(p.period / p.preview_dt))
