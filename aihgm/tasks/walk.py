@@ -123,6 +123,7 @@ def run(seed: int = 0, duration: float | None = None, perturbations=(), out_dir=
         mean_speed_m_s=None if time_to_target is None else round(distance / time_to_target, 3),
         path_speed_m_s=None if time_to_target is None else round(path / time_to_target, 3),
         steps=walker.steps_taken, step_adjustments=walker.recoveries, early_touchdowns=walker.early_touchdowns,
+        blocked_swings=walker.blocked_swings,
         joint_rate_hz=round(1.0 / sim.dt, 1), walker_rate_hz=round(1.0 / walker.p.period, 1))
 
 

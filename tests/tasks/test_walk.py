@@ -11,6 +11,7 @@ def test_short_walk_reaches_its_target_and_reports(tmp_path):
     assert summary["success"] and not summary["fell"]
     assert summary["final_error_m"] < 0.15
     assert summary["steps"] >= 4
+    assert summary["blocked_swings"] == 0  # no normal swing is taken for one blocked by an obstacle
     assert summary["time_to_target_s"] < 10.0 and summary["mean_speed_m_s"] > 0.15
     for key in ("success", "time_to_target_s", "mean_speed_m_s", "final_error_m", "real_time_factor"):
         assert key in summary
@@ -49,3 +50,35 @@ def test_push_from_the_front_while_walking_is_caught_by_stepping(tmp_path):
     adjustment re-aims the swing foot, the robot stays up and still reaches its target."""
     summary = walk.run(seed=0, out_dir=str(tmp_path), extra={"target": "4,0"}, perturbations=["push=100,from=front,at=3"])
     assert not summary["fell"] and summary["success"]
+
+
+def test_a_swing_foot_pushed_sideways_mid_swing_lands_where_it_is():
+    """A horizontal F/T push above ``swing_block_force`` on the swinging foot (it hit an obstacle) ends the swing
+    where the foot is, ``swing_block_land_time`` later, and the steps after it are re-planned; normal swings never
+    trigger it on a flat walk."""
+    from dataclasses import replace
+
+    from aihgm.components.locomotion import gait
+
+    run = walk.WalkRun(seed=0)
+    w = run.walker
+    w.set_target(2.0, 0.0)
+    while not (w.steps and w.steps[0].t_lift + 0.3 < w.time < w.steps[0].t_land - 0.2 and w._released is w.steps[0]):
+        run.step()
+        assert run.sim.time < 5.0
+    while run.k % run.ticks:
+        run.step()
+    assert w.blocked_swings == 0
+    step = w.steps[0]
+    prop = run.sim.sense()
+    forces = dict(prop.foot_force)
+    forces[step.side] = np.array([-600.0, 0.0, -10.0])
+    t_next = w.time + w.p.period
+    here = gait.swing_pose(step, w.time, w.p.timing.swing_height, w.p.timing.lift_fraction)
+    w.update(replace(prop, foot_force=forces))
+    assert w.blocked_swings == 1
+    new = w.steps[0]
+    assert new.side == step.side
+    np.testing.assert_allclose(new.end[:2], here[:2], atol=1e-9)
+    assert abs(new.t_land - (t_next - w.p.period + w.p.swing_block_land_time)) < 1e-9
+    assert np.linalg.norm(new.end[:2] - step.end[:2]) > 0.02

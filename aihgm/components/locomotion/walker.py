@@ -80,6 +80,9 @@ class WalkParams:
     late_touchdown_wait: float = 0.0  # s a landing may be delayed while the swing foot feels no ground (0: off;
     # 0.2 s helped single recovery steps land but cost 6/10 partial-autonomy runs)
     late_touchdown_recovery_only: bool = True  # ... only in recovery steps
+    swing_block_force: float = 400.0  # N, horizontal F/T on a swinging foot taken as a blocked swing (0: off;
+    # normal swings read up to ~190 N, a shin or toe shoving a 5 kg box 300–500 N)
+    swing_block_land_time: float = 0.3  # s, a blocked swing lands this soon, where it is
     swing_inertia_ff: float = 1.0  # swing leg feedforward M_leg q̈_d for the planned sole acceleration (0: off)
     swing_from_estimate: bool = True  # swing leg IK from the estimated pelvis pose
     measured_feet: bool = True  # re-anchor the footholds on the estimator's feet at each touchdown
@@ -182,6 +185,8 @@ class WalkingController:
         self.recoveries = 0
         self.early_touchdowns = 0
         self._released = None
+        self._blocked = None  # the swing that was cut short by a blocked foot
+        self.blocked_swings = 0
         self._waited = 0.0  # s the current landing has been delayed
         self.quick_left = 0  # steps still to take with the recovery timing
         self.err_f = np.zeros(2)  # low-passed DCM error
@@ -414,6 +419,21 @@ class WalkingController:
         zmp_now = gait.sample(self.knots, np.array([t]))[0]
         self._plan(step.side, new.t_lift, zmp_now, t, first=new, quick=p.recover_steps)
 
+    def _swing_blocked(self, step: gait.Step) -> None:
+        """The swing foot's F/T feels a horizontal push mid-swing (it ran into something): it lands where it is now
+        within ``swing_block_land_time`` instead of shoving on, and the steps after it are re-planned from there."""
+        p, t = self.p, self.time
+        here = gait.swing_pose(step, t, p.timing.swing_height, p.timing.lift_fraction)
+        end = step.end.copy()
+        end[:2] = here[:2]
+        new = gait.retarget(step, t, end, t + p.swing_block_land_time, p.timing.swing_height, p.timing.lift_fraction)
+        if self._released is step:
+            self._released = new
+        self._blocked = new
+        self.blocked_swings += 1
+        zmp_now = gait.sample(self.knots, np.array([t]))[0]
+        self._plan(step.side, new.t_lift, zmp_now, t, first=new, quick=self.quick_left)
+
     def _delay_landing(self, step: gait.Step) -> None:
         """The planned landing came but the swing foot's F/T feels no ground: keep reaching down (1.5 cm further per
         tick) for up to ``late_touchdown_wait`` before the other foot may lift; the rest of the timeline waits too."""
@@ -480,6 +500,12 @@ class WalkingController:
                     self.time > swinging.t_lift + p.early_touchdown_phase * (swinging.t_land - swinging.t_lift) and \
                     swinging.t_land - self.time > 0.02:
                 self._early_touchdown(swinging)
+            elif p.swing_block_force and self._released is swinging and swinging.side in prop.foot_force and \
+                    swinging is not self._blocked and self.steps and self.steps[0] is swinging:
+                f = prop.foot_force[swinging.side]
+                phase = (self.time - swinging.t_lift) / (swinging.t_land - swinging.t_lift)
+                if np.hypot(f[0], f[1]) > p.swing_block_force and 0.15 < phase < 0.85:
+                    self._swing_blocked(swinging)
         if self.mode == "stand" and self._wants_to_walk() and len(self._stump_down) == len(self.stump):
             self._begin_walking()
         if p.recover and self.mode == "walk" and self.steps:
