@@ -57,11 +57,11 @@ class WalkParams:
     recover_threshold_lateral: float | None = None  # m, the threshold across the walking direction (None: the same)
     recover_reset_always: bool = False  # restart the CoM reference from the estimate at every re-aim of an event
     recover_filter: float = 0.4  # the DCM error's low-pass weight per tick
-    recover_swing_left: float = 0.30  # s
+    recover_swing_left: float = 0.25  # s (0.30: push from behind 3/10, 0.25 with 0.55 m reach: 6/10)
     recover_ss_time: float = 0.60  # s
     recover_ds_time: float = 0.15  # s
     recover_steps: int = 2  # steps after the re-aimed one that keep the short timing
-    reach_forward: float = 0.45  # m, reachable foothold relative to the stance foot (its frame)
+    reach_forward: float = 0.55  # m, reachable foothold relative to the stance foot (its frame)
     reach_backward: float = 0.40
     reach_width_min: float = 0.17  # no leg crossing
     reach_width_max: float = 0.45
