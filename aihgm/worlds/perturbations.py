@@ -27,7 +27,10 @@ from aihgm.worlds.scene import add_free_box, add_static_box, quat_about
 OBSTACLE_MASS = 5.0
 OBSTACLE_SIZE = (0.25, 0.25, 0.25)
 RAMP_LENGTH, RAMP_THICKNESS, RAMP_WIDTH = 0.75, 0.04, 1.0
-GLASS_SIZE = (1.0, 1.0, 0.002)  # a 2 mm sheet: the test is its friction, not a step (a 6 mm edge wedged feet)
+GLASS_SIZE = (1.0, 1.0, 0.05)  # a slab sunk into the floor ...
+GLASS_PROUD = 0.002  # ... standing 2 mm proud: the test is its friction, not a step
+# (A thin free-standing box is a contact artefact in MuJoCo: a sole corner that sinks past half its thickness
+# gets its normal flipped and wedges; measured −0.7 to −1.8 kN on the foot's F/T with a 2 mm box.)
 OBSTACLE_FRICTION = 0.5  # cardboard on the floor; with priority, so the floor's 1.5 does not win
 
 
@@ -143,7 +146,7 @@ def add_incline(spec: mujoco.MjSpec, layout: Layout, degrees: float) -> None:
 def add_glass(spec: mujoco.MjSpec, layout: Layout, mu: float) -> None:
     """A thin plate whose friction ``mu`` wins over the foot's (``priority``), since MuJoCo otherwise takes the max."""
     x, y = layout.glass_centre
-    add_static_box(spec.worldbody, "glass", GLASS_SIZE, (x, y, GLASS_SIZE[2] / 2), rgba=(0.6, 0.8, 0.95, 0.6),
+    add_static_box(spec.worldbody, "glass", GLASS_SIZE, (x, y, GLASS_PROUD - GLASS_SIZE[2] / 2), rgba=(0.6, 0.8, 0.95, 0.6),
                    friction=mu, priority=1)
 
 

@@ -118,10 +118,9 @@ def write_md(results: dict) -> None:
               "",
               "What limits the rest: the amputee stands on foot + stump (tested for 6 s) and takes 3–12 steps, but on the",
               "point contact the CoM drifts (no ankle moment) and the capture steps chase it, mostly toward the stump side:",
-              "it falls after 3–8 s (0/10). The friction-0.3 plate: the 2 mm sheet still wedges a sole straddling its edge",
-              "(likely: a 2 mm box is as shallow along z as the sole overlaps it along x, so contacts push the sole down;",
-              "the F/T reads −0.7 to −1.8 kN and the foot cannot lift); the same controller crosses 9/10 when the plate is a",
-              "5 cm box sunk to stand 2 mm proud (a what-if with the world patched in a scratch script, not a world change).",
+              "it falls after 3–8 s (0/10). The friction-0.3 plate is a 5 cm slab sunk to stand 2 mm proud of the floor:",
+              "as a free-standing 2 mm (or 6 mm) box it wedged a sole straddling its edge (F/T −0.7 to −1.8 kN, a MuJoCo",
+              "contact artefact of thin boxes), which is why the world changed; on the slab the walker crosses 9/10.",
               "On the ramp the robot climbs (`adopt_terrain`, off by default) but stalls with its CoM behind the uphill foot",
               "and falls backward; not worked on this round. Push from behind: 4/10 still trail the DCM after the first",
               "catch step. Mean speed stays ≈ 0.25 m/s (0.6 s/0.1 s timing or 0.36 m steps made the flat walk fall)."]
