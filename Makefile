@@ -12,7 +12,7 @@ $(VENV)/.installed: pyproject.toml
 
 .PHONY: demo test
 demo: $(VENV)/.installed
-	$(VENV)/bin/aihgm run stand --duration 10 --out runs/demo --video runs/demo/stand.mp4
+	$(VENV)/bin/aihgm run walk --target 2.5,-0.5 --out runs/demo --video runs/demo/walk.mp4
 
 test: $(VENV)/.installed
 	$(VENV)/bin/python -m pytest -q -n 2
