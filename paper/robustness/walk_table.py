@@ -121,9 +121,16 @@ def write_md(results: dict) -> None:
               "it falls after 3–8 s (0/10). The friction-0.3 plate is a 5 cm slab sunk to stand 2 mm proud of the floor:",
               "as a free-standing 2 mm (or 6 mm) box it wedged a sole straddling its edge (F/T −0.7 to −1.8 kN, a MuJoCo",
               "contact artefact of thin boxes), which is why the world changed; on the slab the walker crosses 9/10.",
-              "On the ramp the robot climbs (`adopt_terrain`, off by default) but stalls with its CoM behind the uphill foot",
-              "and falls backward; not worked on this round. Push from behind: 4/10 still trail the DCM after the first",
-              "catch step. Mean speed stays ≈ 0.25 m/s (0.6 s/0.1 s timing or 0.36 m steps made the flat walk fall)."]
+              "On the ramp (`adopt_terrain`, off by default) the CoM lags its reference by 3–5 cm once on the slope and falls",
+              "backward. A CoM lean up the adopted slope (`slope_lean`, low-passed, also added to the DCM reference; off by",
+              "default) takes 3–4/10 over the crest (0.3–0.6 m per unit rise/run) but they run away down the far side, and",
+              "4–5/10 still fall at the ramp's foot with a sole straddling its edge: 0/10 in every setting tried (0.3–1.2 up,",
+              "0–0.6 down); a re-aimed step on a slope now lands on the stance foot's ground plane (it had kept the old",
+              "foothold's height and landed in the air stepping back down). Push from behind: 4/10 still trail the DCM after",
+              "the first catch step; 0.5 s quick single support gave 7/10 but cost obstacles (5/10), glass (7/10) and",
+              "partial autonomy (8/10), and applied only after large forward pushes (`recover_push_ss_time`, off) 4/10;",
+              "3 quick steps, 0.65 m reach, 0.2 s to touchdown or resetting at every re-aim did not help.",
+              "Mean speed stays ≈ 0.25 m/s (0.6 s/0.1 s timing or 0.36 m steps made the flat walk fall)."]
     OUT_MD.write_text("\n".join(lines) + "\n")
 
 

@@ -60,6 +60,8 @@ class WalkParams:
     recover_swing_left: float = 0.25  # s (0.30: push from behind 3/10, 0.25 with 0.55 m reach: 6/10)
     recover_ss_time: float = 0.60  # s
     recover_ds_time: float = 0.15  # s
+    recover_push_ss_time: float | None = None  # s, single support of the quick steps after a large push (None: as above)
+    recover_push_error: float = 0.12  # m, a forward DCM error at the re-aim beyond which it counts as a large push
     recover_steps: int = 2  # steps after the re-aimed one that keep the short timing
     reach_forward: float = 0.55  # m, reachable foothold relative to the stance foot (its frame)
     reach_backward: float = 0.40
@@ -74,6 +76,13 @@ class WalkParams:
     adopt_terrain: bool = False  # take the measured sole attitude at touchdown as the ground's (off: a foot rolled on
     # its edge at touchdown was taken for a 13° slope and toppled the random-target runs; no gain measured on the ramp)
     terrain_deadband: float = 0.035  # rad: a measured sole tilt below it is taken as level ground
+    # on a slope (the feet's adopted ground normals tilted: only with ``adopt_terrain``) the commanded CoM leans
+    # ``slope_lean`` m per unit of ground gradient (rise/run) up the slope (``slope_lean_down`` walking downhill), the
+    # gradient clipped at ``slope_max``; level ground is unaffected
+    slope_lean: float = 0.0
+    slope_lean_down: float = 0.0
+    slope_max: float = 0.14  # rise/run (8°)
+    slope_lean_filter: float = 0.15  # the lean's low-pass weight per tick (no step change at a touchdown)
     land_compliance_time: float = 0.0  # s after a touchdown with the landed ankle soft, adopting the ground's attitude
     land_ankle_gain: float = 0.15  # ankle pitch/roll stiffness scale during that time
     touchdown_depth: float = 0.0  # m below the foothold that the swing foot aims at by its landing
@@ -193,6 +202,8 @@ class WalkingController:
         self.recovering = False
         self.steps: list[gait.Step] = []
         self.c = np.zeros(2)
+        self._quick_ss = None  # the quick steps' single support after a large push (None: ``recover_ss_time``)
+        self.lean = np.zeros(2)  # the commanded CoM's (low-passed) lean up a slope
         self._planned_target = None
 
     # -- commands from above ---------------------------------------------------------------------------------
@@ -311,7 +322,7 @@ class WalkingController:
             zmp = self._stance_zmp(feet, stance_side)
             fast = quick > 0
             quick -= 1
-            ss, ds = (p.recover_ss_time, p.recover_ds_time) if fast else (tm.ss_time, tm.ds_time)
+            ss, ds = (self._quick_ss or p.recover_ss_time, p.recover_ds_time) if fast else (tm.ss_time, tm.ds_time)
             if stance_side in self.stump:  # on a point the CoM cannot be held: a short single support
                 ss = min(ss, p.amputee_stump_ss_time)
             steps.append(gait.Step(swing, start, end, zmp, t, t + ss, normal_start=normals[swing].copy(), normal_end=n.copy()))
@@ -406,6 +417,9 @@ class WalkingController:
         local[1] = sgn * np.clip(sgn * local[1], p.reach_width_min, p.reach_width_max)
         end = step.end.copy()
         end[:2] = f[:2] + rot(f[3]) @ local
+        n = self.normal[stance]  # on a slope the re-aimed foothold's height is on the stance foot's ground plane
+        if n[2] < 1.0:
+            end[2] = f[2] - (n[0] * (end[0] - f[0]) + n[1] * (end[1] - f[1])) / n[2]
         self.last_recovery = dict(t=t, side=step.side, T=T, err=(xi - xi_ref).round(3), nominal=step.end[:2].round(3),
                                   new=end[:2].round(3), reset=reset)
         if reset:
@@ -415,6 +429,9 @@ class WalkingController:
         if self._released is step:
             self._released = new
         self.recoveries += 1
+        sagittal = float((R.T @ (xi - xi_ref))[0])
+        if p.recover_push_ss_time is not None and reset:
+            self._quick_ss = p.recover_push_ss_time if sagittal > p.recover_push_error else None
         self.quick_left = p.recover_steps + 1
         zmp_now = gait.sample(self.knots, np.array([t]))[0]
         self._plan(step.side, new.t_lift, zmp_now, t, first=new, quick=p.recover_steps)
@@ -508,9 +525,10 @@ class WalkingController:
                     self._swing_blocked(swinging)
         if self.mode == "stand" and self._wants_to_walk() and len(self._stump_down) == len(self.stump):
             self._begin_walking()
+        self.lean += p.slope_lean_filter * (self._slope_lean() - self.lean)
         if p.recover and self.mode == "walk" and self.steps:
             w = np.sqrt(GRAVITY / self.com_height)
-            err = st.com[:2] + st.com_velocity[:2] / w - (self.pc.x[0] + self.pc.x[1] / w)
+            err = st.com[:2] + st.com_velocity[:2] / w - (self.pc.x[0] + self.pc.x[1] / w + self.lean)
             self.err_f += p.recover_filter * (err - self.err_f)
             lateral = p.recover_threshold if p.recover_threshold_lateral is None else p.recover_threshold_lateral
             local = rot(self._mean_yaw()).T @ self.err_f  # sagittal, lateral
@@ -575,12 +593,13 @@ class WalkingController:
         com_cmd = self.c.copy()
         if p.dcm_gain:
             w = np.sqrt(GRAVITY / self.com_height)
-            xi_ref = self.pc.x[0] + self.pc.x[1] / w
+            xi_ref = self.pc.x[0] + self.pc.x[1] / w + self.lean
             xi_est = st.com[:2] + st.com_velocity[:2] / w
             self.dcm_error = xi_est - xi_ref
             shift = p.dcm_gain * self.dcm_error
             n = np.hypot(*shift)
             com_cmd -= shift * min(1.0, p.dcm_feedback_max / max(n, 1e-9))
+        com_cmd += self.lean
         q = self.ik.solve(com_cmd, ground + self.pelvis_height, R_pelvis, soles, self.q_fixed, self.fixed_idx)
         if swing is not None and p.swing_from_estimate and swing.side in self.foot_sides:
             # the swing leg reaches its target from where the pelvis really is (leg odometry + IMU), so stance-leg
@@ -608,6 +627,23 @@ class WalkingController:
                 for j in ("AnklePitch", "AnkleRoll"):
                     kp[self.joints.index(s + j)] *= p.land_ankle_gain
         return JointCommand(q=q, dq=dq, tau=tau, kp=kp, kd=kd, period=p.period)
+
+    def ground_gradient(self) -> np.ndarray:
+        """The ground's rise per run (∂z/∂x, ∂z/∂y) under the feet: the mean of the adopted normals, clipped."""
+        n = np.mean([self.normal[s] for s in self.foot_sides], axis=0) if self.foot_sides else np.array([0, 0, 1.0])
+        g = -n[:2] / max(n[2], 1e-6)
+        size = np.hypot(*g)
+        return g * min(1.0, self.p.slope_max / max(size, 1e-9))
+
+    def _slope_lean(self) -> np.ndarray:
+        """The commanded CoM's shift up a slope (zero on level ground, or when ``slope_lean`` is off)."""
+        p = self.p
+        if not (p.slope_lean or p.slope_lean_down):
+            return np.zeros(2)
+        g = self.ground_gradient()
+        forward = rot(self._mean_yaw())[:, 0]
+        gain = p.slope_lean if np.dot(g, forward) >= 0 else p.slope_lean_down
+        return gain * g
 
     def _swing_inertia(self, swing: gait.Step, t: float) -> np.ndarray:
         """Torques M_ll q̈ on the swing leg's joints for the planned sole acceleration (pelvis taken as unaccelerated):
