@@ -8,7 +8,6 @@ from aihgm.body.valkyrie_table import NOMINAL_POSE
 from aihgm.components.locomotion import com_plan as cp
 from aihgm.components.locomotion.footsteps import Foothold, StepLimits, plan_footsteps, rot, wrap
 from aihgm.components.locomotion.leg_ik import SIDES, LegIK, RobotKinematics, yaw_matrix
-from aihgm.components.locomotion.swing import SwingFoot, lift_height, quintic
 from aihgm.body import JOINT_NAMES
 
 LIM = StepLimits()
@@ -90,21 +89,6 @@ def test_clip_to_polygon():
     np.testing.assert_allclose(cp.clip_to_polygon(np.array([0.3, 0.4]), square), [0.3, 0.4])
     np.testing.assert_allclose(cp.clip_to_polygon(np.array([2.0, 0.5]), square), [1.0, 0.5])
     np.testing.assert_allclose(cp.clip_to_polygon(np.array([-1.0, -1.0]), square), [0.0, 0.0])
-
-
-def test_quintic_and_swing_end_conditions():
-    p, v, a = quintic([0, 0], [0.5, 0], [0, 0], [0.3, 0.1], 0.5, 0.5)
-    np.testing.assert_allclose(p, [0.3, 0.1], atol=1e-12)
-    np.testing.assert_allclose(v, 0, atol=1e-10)
-    np.testing.assert_allclose(a, 0, atol=1e-8)
-    assert lift_height(0.5, 0.08)[0] == pytest.approx(0.08)
-    sw = SwingFoot((0, 0, 0), 0.0, -0.01, 0.5, 0.08)
-    poses = []
-    for k in range(13):
-        target = (0.3 + (0.05 if k > 5 else 0.0), -0.02, 0.2)  # re-targeted mid-swing
-        poses.append(sw.advance(target, 0.04))
-    np.testing.assert_allclose(poses[-1][[0, 1, 3]], [0.35, -0.02, 0.2], atol=1e-9)
-    assert max(p[2] for p in poses) > 0.06 and poses[-1][2] == pytest.approx(-0.01)
 
 
 @pytest.fixture(scope="module")

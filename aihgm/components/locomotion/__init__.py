@@ -1,13 +1,13 @@
-"""Locomotion for the stability level: footstep planning, DCM centre-of-mass planning, swing trajectories, leg IK,
-base state estimation, and the walking controller that joins them (:class:`WalkingController`)."""
+"""Locomotion for the stability level: footstep planning, LIPM/DCM maths, ZMP preview control, the gait timeline
+(swing trajectories), leg and whole-body IK, base state estimation, and the walking controller that joins them
+(:class:`WalkingController`)."""
 
 from aihgm.components.locomotion.com_plan import capture_footstep, dcm, dcm_offset, lipm_step, omega
 from aihgm.components.locomotion.estimator import BaseEstimator, BaseState
 from aihgm.components.locomotion.footsteps import Foothold, StepLimits, next_footstep, plan_footsteps
 from aihgm.components.locomotion.leg_ik import LegIK, RobotKinematics
-from aihgm.components.locomotion.swing import SwingFoot, quintic
 from aihgm.components.locomotion.walker import JointCommand, WalkingController, WalkParams
 
 __all__ = ["BaseEstimator", "BaseState", "Foothold", "JointCommand", "LegIK", "RobotKinematics", "StepLimits",
-           "SwingFoot", "WalkParams", "WalkingController", "capture_footstep", "dcm", "dcm_offset", "lipm_step",
-           "next_footstep", "omega", "plan_footsteps", "quintic"]
+           "WalkParams", "WalkingController", "capture_footstep", "dcm", "dcm_offset", "lipm_step",
+           "next_footstep", "omega", "plan_footsteps"]
