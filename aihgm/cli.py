@@ -85,12 +85,12 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--seed", type=int, default=0)
     run.add_argument("--duration", type=float, default=None, help="simulated seconds (task default if omitted)")
     run.add_argument("--perturb", action="append", default=[], metavar="NAME[=VALUE]",
-                     help="declared perturbation, repeatable: obstacles, push=J, incline=DEG, glass=MU, amputate=right|left")
+                     help="declared perturbation, repeatable: obstacles, push=J, incline=DEG, glass=MU, amputate=right|left, noise=SIGMA, load=KG")
     run.add_argument("--out", default=None, help="output folder (default runs/TASK-seedN)")
     run.add_argument("--video", default=None, help="write an MP4 of the run (offscreen, MUJOCO_GL=egl)")
     run.add_argument("--json", action="store_true")
-    run.add_argument("--right", default=None, help="reach: right-hand target X,Y,Z")
-    run.add_argument("--left", default=None, help="reach: left-hand target X,Y,Z")
+    run.add_argument("--right", default=None, help="reach, walk: right-hand target X,Y,Z (pelvis frame)")
+    run.add_argument("--left", default=None, help="reach, walk: left-hand target X,Y,Z (pelvis frame)")
     run.add_argument("--frame", default="pelvis", choices=["pelvis", "world"], help="reach: frame of the targets")
     run.add_argument("--planner", default="mpc", choices=["mpc", "direct"],
                      help="reach: minimum-jerk MPC (default) or the target sent straight to IK (baseline)")

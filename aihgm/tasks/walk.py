@@ -14,11 +14,15 @@ from __future__ import annotations
 import numpy as np
 
 from aihgm.body.valkyrie_table import NOMINAL_POSE
+from aihgm.components.arm_ik import SIDES, TORSO_JOINTS
 from aihgm.components.locomotion import WalkingController, WalkParams
+from aihgm.components.reaching import ArmReacher
 from aihgm.sim.simulator import Simulator
 from aihgm.tasks.episode import Episode
+from aihgm.tasks.reach import parse_point
 from aihgm.worlds import build_world
 
+HAND_REACH_TIME = 2.0  # s for the arms to bring the hands to their targets while walking
 SUCCESS_RADIUS = 0.25  # m
 SETTLE_TIME = 1.0  # s standing at the target before the run ends
 ENCODER_NOISE = 1e-3  # rad
@@ -57,13 +61,24 @@ def parse_target(text) -> tuple[float, float]:
 
 
 class WalkRun:
-    """One walking episode: the simulator, the walker and the 500 Hz joint loop, with logs for the plots."""
+    """One walking episode: the simulator, the walker and the 500 Hz joint loop, with logs for the plots.
 
-    def __init__(self, seed=0, perturbations=(), params: WalkParams | None = None, arm_setpoints=None, world="flat"):
+    ``hands`` (palm targets in the pelvis frame, by side) hands the arms to the arm component: the min-jerk MPC reacher
+    moves them there in ``HAND_REACH_TIME`` s, its set points passed to the walker every tick (``set_arms``).
+    A carried load (perturbation ``load=KG``) is known to the walker's model, as a robot knows the box it picked up,
+    unless ``payload_kg`` says otherwise (0: an unmodelled load that feedback alone must carry).
+    """
+
+    def __init__(self, seed=0, perturbations=(), params: WalkParams | None = None, arm_setpoints=None, world="flat",
+                 hands: dict | None = None, payload_kg: float | None = None):
         self.world = build_world(world, list(perturbations))
         self.sim = Simulator(self.world, seed=seed, encoder_noise=ENCODER_NOISE, pose=start_pose(seed))
+        declared = sum(float(p.value) for p in self.world.perturbations if p.name == "load")
+        self.payload_kg = declared if payload_kg is None else float(payload_kg)
         self.walker = WalkingController(self.sim.joints, params or WalkParams(), start=self.world.start,
-                                        arm_setpoints=arm_setpoints)
+                                        arm_setpoints=arm_setpoints, payload_kg=self.payload_kg)
+        self.hands = {side: np.asarray(p, float) for side, p in (hands or {}).items() if p is not None}
+        self.reacher = ArmReacher(dt=self.walker.p.period) if self.hands else None
         self.ticks = int(round(self.walker.p.period / self.sim.dt))
         self.trace: list[tuple] = []
         self._hip = [self.sim.joints.index(n) for n in ("leftHipPitch", "rightHipPitch")]
@@ -75,6 +90,8 @@ class WalkRun:
         sim, k = self.sim, self.k
         prop = sim.sense()
         if k % self.ticks == 0:
+            if self.reacher is not None:
+                self._arms(prop)
             self.cmd = self.walker.update(prop)
             st, w = self.walker.state, self.walker
             com = sim.data.subtree_com[sim._pelvis]
@@ -83,12 +100,28 @@ class WalkRun:
         sim.step(self.cmd.torque(prop.q, prop.dq, elapsed, sim.effort))
         self.k += 1
 
+    def _arms(self, prop) -> None:
+        reacher, joints, q = self.reacher, self.sim.joints, np.asarray(prop.q, float)
+        torso = {n: float(q[joints.index(n)]) for n in TORSO_JOINTS}
+        if reacher.target is None:
+            arms = np.array([q[joints.index(n)] for n in reacher.joints])
+            reacher.start(arms, self.hands, HAND_REACH_TIME, torso, now=self.sim.time)
+        self.walker.set_arms(dict(zip(reacher.joints, reacher.update(self.sim.time, torso))))
+
+    def hand_errors(self) -> dict[str, float]:
+        """Ground truth palm distance from each target, in the pelvis frame (for the summary only)."""
+        pelvis = self.sim.model.body("pelvis").id
+        R, p = self.sim.data.xmat[pelvis].reshape(3, 3), self.sim.data.xpos[pelvis]
+        return {side: round(float(np.linalg.norm(R.T @ (self.sim.data.site(f"{side}_hand").xpos - p) - target)), 4)
+                for side, target in self.hands.items()}
+
 
 def run(seed: int = 0, duration: float | None = None, perturbations=(), out_dir=None, video=None, extra=None) -> dict:
     extra = extra or {}
     tx, ty = parse_target(extra.get("target"))
     heading = extra.get("heading")
-    walk = WalkRun(seed, perturbations)
+    hands = {side: parse_point(extra.get(side), side) for side in SIDES}
+    walk = WalkRun(seed, perturbations, hands=hands)
     sim, walker = walk.sim, walk.walker
     x0, y0, _ = walk.world.start
     distance = float(np.hypot(tx - x0, ty - y0))
@@ -123,7 +156,8 @@ def run(seed: int = 0, duration: float | None = None, perturbations=(), out_dir=
         mean_speed_m_s=None if time_to_target is None else round(distance / time_to_target, 3),
         path_speed_m_s=None if time_to_target is None else round(path / time_to_target, 3),
         steps=walker.steps_taken, step_adjustments=walker.recoveries, early_touchdowns=walker.early_touchdowns,
-        blocked_swings=walker.blocked_swings,
+        blocked_swings=walker.blocked_swings, hand_error_m=walk.hand_errors() if walk.hands else None,
+        payload_known_kg=walk.payload_kg,
         joint_rate_hz=round(1.0 / sim.dt, 1), walker_rate_hz=round(1.0 / walker.p.period, 1))
 
 

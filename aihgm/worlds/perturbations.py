@@ -7,6 +7,8 @@
     incline=DEG            an up-then-down ramp of two planks pitched ±DEG
     glass=MU               a 2 mm low-friction plate (default MU 0.3) in the path
     amputate=right|left    the foot removed: the shank stump touches the ground
+    load=KG                a carried load: KG split between the hands, each half a 0.2 m cube of uniform density
+                           held rigidly at the palm (the grasp is not simulated; the load touches nothing)
     noise=SIGMA[,velocity=SIGMA_V]  joint encoder noise, standard deviation in rad (world default 0.001), and
                            of the joint velocity sensors in rad/s (world default 0.01)
 
@@ -31,6 +33,8 @@ GLASS_SIZE = (1.0, 1.0, 0.05)  # a slab sunk into the floor ...
 GLASS_PROUD = 0.002  # ... standing 2 mm proud: the test is its friction, not a step
 # (A thin free-standing box is a contact artefact in MuJoCo: a sole corner that sinks past half its thickness
 # gets its normal flipped and wedges; measured −0.7 to −1.8 kN on the foot's F/T with a 2 mm box.)
+LOAD_SIZE = 0.2  # m, edge of each hand's half of a carried load
+MAX_LOAD = 20  # kg
 OBSTACLE_FRICTION = 0.5  # cardboard on the floor; with priority, so the floor's 1.5 does not win
 
 
@@ -118,8 +122,13 @@ def parse_perturbation(text: str) -> Perturbation:
         if value not in ("right", "left"):
             raise ValueError(f"perturbation 'amputate': choose right or left, got {value!r}")
         return Perturbation("amputate", value)
+    if name == "load":
+        kg = _number(name, value)
+        if not 0 < kg <= MAX_LOAD:
+            raise ValueError(f"perturbation 'load': mass must be in (0, {MAX_LOAD}] kg, got {kg}")
+        return Perturbation("load", kg)
     raise ValueError(f"unknown perturbation {name!r}; known: obstacles, push=J, incline=DEG, glass=MU, amputate=right|left, "
-                     "noise=SIGMA")
+                     "noise=SIGMA, load=KG")
 
 
 def add_obstacles(spec: mujoco.MjSpec, layout: Layout) -> None:
@@ -182,8 +191,22 @@ def amputate(spec: mujoco.MjSpec, side: str) -> list[str]:
     return body_names
 
 
+def carry_load(spec: mujoco.MjSpec, kg: float) -> None:
+    """Attach half of ``kg`` to each hand: a body at the hand site with a collision-free box of the load's inertia."""
+    half = kg / 2.0
+    for side in ("left", "right"):
+        site = spec.site(f"{side}_hand")
+        if site is None:
+            raise ValueError(f"load: the model has no site {side}_hand")
+        hand = site.parent
+        load = hand.add_body(name=f"{side}_load", pos=site.pos, mass=half,
+                             inertia=[half * LOAD_SIZE**2 / 6.0] * 3, explicitinertial=True)
+        load.add_geom(name=f"{side}_load", type=mujoco.mjtGeom.mjGEOM_BOX, size=[LOAD_SIZE / 2] * 3,
+                      contype=0, conaffinity=0, mass=0.0, rgba=[0.8, 0.6, 0.3, 0.6])
+
+
 def robot_spec(perturbations: list[Perturbation]) -> mujoco.MjSpec:
-    """The robot's spec with the body's lesions (amputation) applied, before any scenery is added.
+    """The robot's spec with the body's changes (amputation, a carried load) applied, before any scenery is added.
 
     Amputation must come first: in mujoco 4.0.0 deleting a body from a spec that already holds textures and
     materials corrupts the heap.
@@ -192,6 +215,8 @@ def robot_spec(perturbations: list[Perturbation]) -> mujoco.MjSpec:
     for p in perturbations:
         if p.name == "amputate":
             amputate(spec, str(p.value))
+        elif p.name == "load":
+            carry_load(spec, float(p.value))
     return spec
 
 

@@ -1,6 +1,7 @@
 """A short walking run through the task module: it steps forward, its estimate follows the truth, and it reports."""
 
 import numpy as np
+import pytest
 
 from aihgm.tasks import walk
 
@@ -39,8 +40,6 @@ def test_walker_estimate_follows_ground_truth_and_torques_stay_in_limits():
 def test_target_parsing():
     assert walk.parse_target("1,-2") == (1.0, -2.0)
     assert walk.parse_target(None) == walk.DEFAULT_TARGET
-    import pytest
-
     with pytest.raises(ValueError):
         walk.parse_target("1;2")
 
@@ -82,3 +81,26 @@ def test_a_swing_foot_pushed_sideways_mid_swing_lands_where_it_is():
     np.testing.assert_allclose(new.end[:2], here[:2], atol=1e-9)
     assert abs(new.t_land - (t_next - w.p.period + w.p.swing_block_land_time)) < 1e-9
     assert np.linalg.norm(new.end[:2] - step.end[:2]) > 0.02
+
+
+@pytest.mark.parametrize("kg, known", [(5.0, True), (3.0, False)])
+def test_walks_carrying_a_load_with_the_arms_reaching_forward(tmp_path, kg, known):
+    """The arm component (min-jerk MPC + IK) holds both palms 0.45 m in front of the pelvis while the walker goes
+    2.5 m with a load in the hands: 5 kg the walker's model knows of, or 3 kg it does not (feedback alone)."""
+    hands = {"right": (0.45, -0.25, 0.05), "left": (0.45, 0.25, 0.05)}
+    run = walk.WalkRun(seed=1, perturbations=[f"load={kg}"], hands=hands, payload_kg=None if known else 0.0)
+    assert run.walker.kin.mass == pytest.approx(run.sim.model.body_subtreemass[1] - (0.0 if known else kg))
+    run.walker.set_target(2.5, 0.0)
+    for _ in range(int(11.0 / run.sim.dt)):
+        run.step()
+        assert run.sim.pelvis_position()[2] > 0.8
+    assert run.walker.arrived and np.hypot(*(run.sim.pelvis_position()[:2] - (2.5, 0.0))) < walk.SUCCESS_RADIUS
+    assert max(run.hand_errors().values()) < 0.03
+
+
+def test_set_arms_names_only_upper_body_joints():
+    run = walk.WalkRun(seed=0)
+    with pytest.raises(KeyError, match="not an arm or torso joint"):
+        run.walker.set_arms({"leftKneePitch": 0.3})
+    with pytest.raises(KeyError, match="not an arm or torso joint"):
+        run.walker.set_arms({"leftWrist": 0.3})

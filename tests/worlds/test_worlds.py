@@ -14,7 +14,7 @@ from aihgm.worlds.mechanisms import push_force
 from aihgm.worlds.scene import add_free_box
 
 PERTURBATIONS = ["obstacles", "push=100", "push=100,from=back,at=0.5", "incline=5", "glass=0.3", "glass", "amputate=right",
-                 "amputate=left", "noise=0.01"]
+                 "amputate=left", "noise=0.01", "load=5"]
 
 
 def stand(sim: Simulator, seconds: float) -> None:
@@ -44,7 +44,7 @@ def test_world_compiles_and_steps(world, perturbation):
     ("push", "needs a value"), ("push=-3", "must be positive"), ("push=100,from=above", "from='above'"),
     ("incline=abc", "is not a number"), ("incline=45", r"\(0, 20\]"), ("glass=0", r"\(0, 2\]"),
     ("amputate=middle", "choose right or left"), ("teleport", "unknown perturbation .teleport."), ("obstacles=3", "takes no value"),
-    ("noise=-1", r"\[0, 0.1\] rad"),
+    ("noise=-1", r"\[0, 0.1\] rad"), ("load=0", r"\(0, 20\] kg"), ("load", "needs a value"),
 ])
 def test_bad_perturbations_are_named(text, message):
     with pytest.raises(ValueError, match=message):
@@ -136,6 +136,20 @@ def test_glass_plate_is_slippery_although_the_probe_has_high_friction():
     on_floor = _slide_distance("flat", None, (1.4, 0.0))
     assert on_glass == pytest.approx(0.5 * (0.6 - 0.3) * 9.81 * 0.5**2, rel=0.1)  # slides at (0.6 − μ) g
     assert abs(on_floor) < 0.02  # μ = 1.5 holds it (settling creep only)
+
+
+def test_a_carried_load_hangs_half_its_mass_at_each_hand_and_touches_nothing():
+    sim = Simulator(build_world("flat", ["load=5"]))
+    bare = Simulator(build_world("flat"))
+    pelvis = sim.model.body("pelvis").id
+    assert sim.model.body_subtreemass[pelvis] == pytest.approx(bare.model.body_subtreemass[pelvis] + 5.0)
+    for side in ("left", "right"):
+        load = sim.model.body(f"{side}_load")
+        assert load.mass[0] == pytest.approx(2.5)
+        np.testing.assert_allclose(sim.data.xpos[load.id], sim.data.site(f"{side}_hand").xpos, atol=1e-9)
+        geom = sim.model.geom(f"{side}_load")
+        assert geom.contype[0] == 0 and geom.conaffinity[0] == 0
+    assert sim.joints == bare.joints
 
 
 @pytest.mark.parametrize("side", ["right", "left"])

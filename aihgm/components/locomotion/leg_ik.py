@@ -50,9 +50,14 @@ def _descends(model, joint: int, ancestor: int) -> bool:
 class RobotKinematics:
     """Pinocchio's model of the robot with a name map to the simulator's joint order (a missing joint stays 0)."""
 
-    def __init__(self, joints: tuple[str, ...]):
+    def __init__(self, joints: tuple[str, ...], payload_kg: float = 0.0):
         self.model, self.data = load_pinocchio()
         m = self.model
+        if payload_kg:  # a known carried load, half a point mass at each hand site
+            for side in SIDES:
+                frame = m.frames[m.getFrameId(f"{side}_hand")]
+                m.inertias[frame.parentJoint] += pin.Inertia.FromSphere(payload_kg / 2.0, 1e-3).se3Action(frame.placement)
+            self.data = m.createData()
         self.joints = tuple(joints)
         self.q_index = np.array([m.joints[m.getJointId(n)].idx_q for n in joints])
         self.v_index = np.array([m.joints[m.getJointId(n)].idx_v for n in joints])

@@ -145,9 +145,9 @@ class WalkingController:
     """Walks the pelvis to ``set_target(x, y, heading)`` and stands there; arms follow ``set_arms``."""
 
     def __init__(self, joints: tuple[str, ...], params: WalkParams = WalkParams(), start=(0.0, 0.0, 0.0),
-                 arm_setpoints: dict | None = None):
+                 arm_setpoints: dict | None = None, payload_kg: float = 0.0):
         self.joints = tuple(joints)
-        self.kin = RobotKinematics(self.joints)
+        self.kin = RobotKinematics(self.joints, payload_kg)  # a carried load the task declares is in the model
         self.stump = self.kin.amputated  # legs ending in a stump (a point contact, no F/T sensor)
         if self.stump:
             params = replace(params, timing=params.amputee_timing,
@@ -167,9 +167,10 @@ class WalkingController:
         self.start = start
         self.q_nominal = np.array([NOMINAL_POSE[n] for n in self.joints])
         self.q_set = self.q_nominal.copy()
-        leg_names = {s + j for s in SIDES for j in ("HipYaw", "HipRoll", "HipPitch", "KneePitch", "AnklePitch", "AnkleRoll")}
-        self.fixed_idx = np.array([i for i, n in enumerate(self.joints) if n not in leg_names])
+        self.leg_names = {s + j for s in SIDES for j in ("HipYaw", "HipRoll", "HipPitch", "KneePitch", "AnklePitch", "AnkleRoll")}
+        self.fixed_idx = np.array([i for i, n in enumerate(self.joints) if n not in self.leg_names])
         self.arms: dict[str, float] = {}
+        self.initialised = False
         if arm_setpoints:
             self.set_arms(arm_setpoints)
         gains = default_gains(self.joints)
@@ -212,10 +213,13 @@ class WalkingController:
         self.heading = None if heading is None else float(heading)
 
     def set_arms(self, setpoints: dict) -> None:
+        """Arm joint set points from the arm components, held by the whole-body IK from the next tick on."""
         for name, angle in setpoints.items():
-            if name not in self.joints:
-                raise KeyError(f"unknown joint {name!r}")
+            if name not in self.joints or name in self.leg_names:
+                raise KeyError(f"set_arms: {name!r} is not an arm or torso joint of this robot")
             self.arms[name] = float(angle)
+            if self.initialised:
+                self.q_fixed[self.joints.index(name)] = float(angle)
 
     # -- state ---------------------------------------------------------------------------------------------------
     def _init(self, prop) -> None:
