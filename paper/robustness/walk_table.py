@@ -129,7 +129,15 @@ def write_md(results: dict) -> None:
               "foothold's height and landed in the air stepping back down). Push from behind: 4/10 still trail the DCM after",
               "the first catch step; 0.5 s quick single support gave 7/10 but cost obstacles (5/10), glass (7/10) and",
               "partial autonomy (8/10), and applied only after large forward pushes (`recover_push_ss_time`, off) 4/10;",
-              "3 quick steps, 0.65 m reach, 0.2 s to touchdown or resetting at every re-aim did not help.",
+              "3 quick steps, 0.65 m reach, 0.2 s to touchdown or resetting at every re-aim did not help. Diagnosed: the catch",
+              "step's landing impact makes the kinematic CoM velocity spike (1.16 m/s estimated, 0.6 true), faking a second",
+              "push that re-aims the next step forward, then back; no step adjustment in the tick after a contact onset",
+              "(`recover_blank=1`) and no second re-aim of a swing landing within 0.25 s (`recover_again_time=0.25`) give 8/10",
+              "from behind and 10/10 from the front (seeds 0–29: 21/30 and 28/30, against 13/30 and 24/30) with obstacles,",
+              "glass and partial autonomy as before or better, but random-target seed 4 then stands 0.4 s after its time",
+              "limit (19/20), so both stay off. The re-aimed swing (0.7 m in 0.25 s) asks about twice the hip's torque: it",
+              "lags, then overshoots its foothold by 0.1–0.25 m or strikes the floor with its toe; an acceleration-limited",
+              "swing lands on its foothold but over-brakes (the real DCM diverges slower than the LIPM's about the sole centre).",
               "Mean speed stays ≈ 0.25 m/s (0.6 s/0.1 s timing or 0.36 m steps made the flat walk fall)."]
     OUT_MD.write_text("\n".join(lines) + "\n")
 

@@ -63,6 +63,11 @@ class WalkParams:
     recover_push_ss_time: float | None = None  # s, single support of the quick steps after a large push (None: as above)
     recover_push_error: float = 0.12  # m, a forward DCM error at the re-aim beyond which it counts as a large push
     recover_steps: int = 2  # steps after the re-aimed one that keep the short timing
+    recover_blank: int = 0  # ticks after a foot's contact onset in which no step adjustment fires: the landing impact
+    # makes the kinematic CoM velocity spike (1.16 m/s estimated for 0.6 true), faking a push (0: off)
+    recover_again_time: float | None = None  # s: a re-aimed step is re-aimed again only while at least this long
+    # remains to its landing (a second re-aim late in a fast swing asks more than the leg can do; None: any time)
+    recover_clearance: float | None = None  # m, a re-aimed swing's top above its foothold (None: half the swing height)
     reach_forward: float = 0.55  # m, reachable foothold relative to the stance foot (its frame)
     reach_backward: float = 0.40
     reach_width_min: float = 0.17  # no leg crossing
@@ -164,6 +169,7 @@ class WalkingController:
         self.leg_ik = LegIK(self.kin)
         self.leg_ik_q: dict = {}
         self.est = BaseEstimator(self.kin)
+        self._contact_age = {s: 0 for s in SIDES}  # ticks each foot has been in contact (estimator)
         self.start = start
         self.q_nominal = np.array([NOMINAL_POSE[n] for n in self.joints])
         self.q_set = self.q_nominal.copy()
@@ -195,6 +201,7 @@ class WalkingController:
         self.early_touchdowns = 0
         self._released = None
         self._blocked = None  # the swing that was cut short by a blocked foot
+        self._reaimed = None  # the last step re-aimed by the step adjustment
         self.blocked_swings = 0
         self._waited = 0.0  # s the current landing has been delayed
         self.quick_left = 0  # steps still to take with the recovery timing
@@ -426,8 +433,11 @@ class WalkingController:
             self.pc.reset(st.com[:2], st.com_velocity[:2])
             self.err_f[:] = 0.0
         new = gait.retarget(step, t, end, t + T, p.timing.swing_height, p.timing.lift_fraction)
+        if p.recover_clearance is not None:
+            new.clearance = p.recover_clearance
         if self._released is step:
             self._released = new
+        self._reaimed = new
         self.recoveries += 1
         sagittal = float((R.T @ (xi - xi_ref))[0])
         if p.recover_push_ss_time is not None and reset:
@@ -504,6 +514,8 @@ class WalkingController:
                         swinging.side: self.time > swinging.t_lift + 0.6 * (swinging.t_land - swinging.t_lift)}
         st = self.est.update(prop, expected)
         self.state = st
+        for s in SIDES:
+            self._contact_age[s] = self._contact_age[s] + 1 if st.contact.get(s) else 0
         for s in self.stump:  # the stump's first touchdown from the start pose: its foothold is where it landed
             if s not in self._stump_down and st.contact.get(s) and self.mode == "stand":
                 self._stump_down.add(s)
@@ -533,8 +545,12 @@ class WalkingController:
             lateral = p.recover_threshold if p.recover_threshold_lateral is None else p.recover_threshold_lateral
             local = rot(self._mean_yaw()).T @ self.err_f  # sagittal, lateral
             size = np.hypot(local[0], local[1] * p.recover_threshold / lateral)  # on the sagittal threshold's scale
-            if size > p.recover_threshold:
-                self._recover(st, w, reset=p.recover_reset_always or not self.recovering)
+            fresh = p.recover_blank and any(0 < self._contact_age[f] <= p.recover_blank for f in self.foot_sides)
+            again = p.recover_again_time is not None and self.steps[0] is self._reaimed and \
+                self.steps[0].t_land - self.time < p.recover_again_time  # re-aimed already, landing soon
+            if size > p.recover_threshold and not fresh:
+                if not again:  # (a swing re-aimed already and landing soon counts as too late, as in ``_recover``)
+                    self._recover(st, w, reset=p.recover_reset_always or not self.recovering)
                 self.recovering = True
             elif size < 0.5 * p.recover_threshold:
                 self.recovering = False
