@@ -33,7 +33,7 @@ from aihgm.components.locomotion.com_plan import dcm_offset
 from aihgm.components.locomotion.estimator import BaseEstimator
 from aihgm.components.locomotion.footsteps import Foothold, StepLimits, next_footstep, other, rot, wrap
 from aihgm.components.locomotion.leg_ik import SIDES, LegIK, RobotKinematics, rpy_matrix, yaw_matrix
-from aihgm.components.locomotion.preview import GRAVITY, PreviewController
+from aihgm.components.locomotion.preview import GRAVITY, DCMPlanTracker, PreviewController
 from aihgm.components.locomotion.wbik import WholeBodyIK
 
 
@@ -109,6 +109,17 @@ class WalkParams:
     amputee_recover_threshold: float = 0.025  # m, sagittal
     amputee_recover_threshold_lateral: float = 0.075  # m
     amputee_recover_ss_time: float = 0.70  # s
+    # step-to-step capture on the stump: while the foot swings (the stump the only support, no ZMP authority) it is
+    # re-aimed every tick at ξ(T) − b, ξ(T) the DCM the stump's point ZMP carries it to by the landing, b the plan's
+    # own DCM offset from that foothold at its landing; the CoM reference restarts from the estimate at the lift-off
+    amputee_capture: bool = False
+    amputee_capture_stop: float = 0.08  # s before the landing after which the foothold stays
+    amputee_capture_reset: str = "lift"  # "lift": the CoM reference restarts from the estimate at lift-off; "tick":
+    # every tick of the stump's single support; "none"
+    amputee_dcm_plan: bool = False  # the CoM reference follows the ZMP plan's exact DCM (no preview smoothing)
+    amputee_dcm_gain: float | None = None  # the DCM feedback gain of an amputee (None: ``dcm_gain``)
+    amputee_dcm_feedback_max: float | None = None  # m (None: ``dcm_feedback_max``)
+    amputee_leg_kp_scale: float = 1.0  # an amputee's hip roll, hip pitch and knee stiffness scale (both legs)
 
 
 @dataclass
@@ -157,6 +168,10 @@ class WalkingController:
                              recover_threshold=params.amputee_recover_threshold,
                              recover_threshold_lateral=params.amputee_recover_threshold_lateral,
                              recover_ss_time=params.amputee_recover_ss_time)
+            if params.amputee_dcm_gain is not None:
+                params = replace(params, dcm_gain=params.amputee_dcm_gain)
+            if params.amputee_dcm_feedback_max is not None:
+                params = replace(params, dcm_feedback_max=params.amputee_dcm_feedback_max)
         self.p = params
         self.sides = SIDES  # every leg is placed by the IK (a stump by its end point)
         self.foot_sides = tuple(s for s in SIDES if s not in self.stump)  # legs with a foot (sole pose, F/T)
@@ -174,6 +189,10 @@ class WalkingController:
             self.set_arms(arm_setpoints)
         gains = default_gains(self.joints)
         self.kp, self.kd = gains.kp.copy(), gains.kd.copy()
+        if self.stump and params.amputee_leg_kp_scale != 1.0:
+            for i, n in enumerate(self.joints):
+                if n.endswith(("HipRoll", "HipPitch", "KneePitch")):
+                    self.kp[i] *= params.amputee_leg_kp_scale
         # a swinging leg's damping raised toward ζ ≈ 0.5 (hip ≈ 4.8 kg·m², knee ≈ 0.7 kg·m²): the default K_d
         # (ζ ≈ 0.14 at the hip) lets a fast swing overshoot its foothold by 10 cm
         self.kd_swing = {}
@@ -205,6 +224,8 @@ class WalkingController:
         self._quick_ss = None  # the quick steps' single support after a large push (None: ``recover_ss_time``)
         self.lean = np.zeros(2)  # the commanded CoM's (low-passed) lean up a slope
         self._planned_target = None
+        self._capturing = False  # the foot's swing off the stump is being captured
+        self.capture_log: list = []
 
     # -- commands from above ---------------------------------------------------------------------------------
     def set_target(self, x: float, y: float, heading: float | None = None) -> None:
@@ -232,7 +253,10 @@ class WalkingController:
         self.landed = {s: -1.0 for s in SIDES}  # time of each foot's last touchdown
         self.pelvis_height = st.pelvis[2] - self.ground - self.p.pelvis_drop
         self.com_height = st.com[2] - self.ground - self.p.pelvis_drop
-        self.pc = PreviewController(self.p.preview_dt, self.com_height, self.p.preview_time)
+        if self.stump and self.p.amputee_dcm_plan:
+            self.pc = DCMPlanTracker(self.p.preview_dt, self.com_height, self.p.preview_time)
+        else:
+            self.pc = PreviewController(self.p.preview_dt, self.com_height, self.p.preview_time)
         self.pc.reset(st.com[:2])
         self.c = st.com[:2].copy()
         self.knots = gait.zmp_knots(0.0, st.com[:2], [], self._rest_zmp(self.feet) if self.stump else st.com[:2],
@@ -354,6 +378,8 @@ class WalkingController:
         turn = np.arctan2(local[1], local[0]) if np.hypot(*local) > lim.face_distance else \
             (0.0 if self.heading is None else wrap(self.heading - yaw))
         first = "left" if (turn > 0.05 or (abs(turn) <= 0.05 and local[1] > 0.05)) else "right"
+        if self.stump and self.p.amputee_capture and abs(turn) <= 0.05 and np.hypot(*local) > lim.face_distance:
+            first = self.stump[0]  # straight ahead an amputee starts from the foot (ankle authority), the stump swinging
         zmp_now = gait.sample(self.knots, np.array([self.time]))[0]
         self._plan(first, self.time + self.p.timing.start_time, zmp_now, self.time)
         self.mode = "walk"
@@ -372,6 +398,7 @@ class WalkingController:
         # the plan lives in the estimator's frame: both feet where leg odometry puts them now (the landed foot's
         # real landing error, the stance foot's slip), so the CoM reference and its estimate compare like with like
         self.landed[step.side] = self.time
+        self._capturing = False
         if self.p.measured_feet:
             for s in SIDES:
                 self.feet[s] = self._measured_foot(s)
@@ -435,6 +462,46 @@ class WalkingController:
         self.quick_left = p.recover_steps + 1
         zmp_now = gait.sample(self.knots, np.array([t]))[0]
         self._plan(step.side, new.t_lift, zmp_now, t, first=new, quick=p.recover_steps)
+
+    def _plan_dcm(self, t0: float, w: float) -> np.ndarray:
+        """The DCM of the current ZMP plan at ``t0``: ξ(t0) = ω ∫ e^{−ω(s−t0)} z(s) ds (the bounded solution)."""
+        ts = t0 + self.p.preview_dt * np.arange(int(4.0 / self.p.preview_dt))
+        k = np.exp(-w * (ts - t0))
+        return (k[:, None] * gait.sample(self.knots, ts)).sum(0) / k.sum()
+
+    def _amputee_capture(self, st) -> None:
+        """The foot swings with the stump the only support: re-aim it at the capture point (see ``amputee_capture``)."""
+        p, t = self.p, self.time
+        step = self.steps[0]
+        w = np.sqrt(GRAVITY / self.com_height)
+        first = not self._capturing
+        self._capturing = True
+        if p.amputee_capture_reset == "tick" or (first and p.amputee_capture_reset == "lift"):
+            self.pc.reset(st.com[:2], st.com_velocity[:2])
+            self.err_f[:] = 0.0
+        T = step.t_land - t
+        if T < p.amputee_capture_stop:
+            return
+        stance = other(step.side)
+        u = st.soles[stance][0][:2]
+        f = self.feet[stance]
+        xi = st.com[:2] + st.com_velocity[:2] / w
+        xi_T = u + (xi - u) * np.exp(w * T)
+        b = self._plan_dcm(step.t_land, w) - step.end[:2]
+        target = xi_T - b
+        R = rot(f[3])
+        sgn = 1.0 if step.side == "left" else -1.0
+        local = R.T @ (target - f[:2])
+        local[0] = np.clip(local[0], -p.reach_backward, p.reach_forward)
+        local[1] = sgn * np.clip(sgn * local[1], p.reach_width_min, p.reach_width_max)
+        end = step.end.copy()
+        end[:2] = f[:2] + R @ local
+        self.capture_log.append((t, T, *(xi - u), *(xi_T - u), *b, *(step.end[:2] - f[:2]), *(end[:2] - f[:2])))
+        new = gait.retarget(step, t, end, step.t_land, p.timing.swing_height, p.timing.lift_fraction)
+        if self._released is step:
+            self._released = new
+        zmp_now = gait.sample(self.knots, np.array([t]))[0]
+        self._plan(step.side, new.t_lift, zmp_now, t, first=new, quick=0)
 
     def _swing_blocked(self, step: gait.Step) -> None:
         """The swing foot's F/T feels a horizontal push mid-swing (it ran into something): it lands where it is now
@@ -526,7 +593,11 @@ class WalkingController:
         if self.mode == "stand" and self._wants_to_walk() and len(self._stump_down) == len(self.stump):
             self._begin_walking()
         self.lean += p.slope_lean_filter * (self._slope_lean() - self.lean)
-        if p.recover and self.mode == "walk" and self.steps:
+        captured = self.stump and p.amputee_capture and self.mode == "walk" and self.steps and \
+            self.steps[0].side in self.foot_sides
+        if captured and self.steps[0].t_lift <= self.time:
+            self._amputee_capture(st)
+        if p.recover and self.mode == "walk" and self.steps and not captured:
             w = np.sqrt(GRAVITY / self.com_height)
             err = st.com[:2] + st.com_velocity[:2] / w - (self.pc.x[0] + self.pc.x[1] / w + self.lean)
             self.err_f += p.recover_filter * (err - self.err_f)
