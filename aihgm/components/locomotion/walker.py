@@ -96,30 +96,33 @@ class WalkParams:
     swing_from_estimate: bool = True  # swing leg IK from the estimated pelvis pose
     measured_feet: bool = True  # re-anchor the footholds on the estimator's feet at each touchdown
     # an amputee (a leg whose contact is its stump, a point): the ZMP rests on the stump point in its stance, with
-    # this slower timing and shorter steps
+    # this slower timing (a long stance on the foot, whose ankle has the ZMP authority) and shorter steps
     amputee_timing: gait.Timing = field(default_factory=lambda: gait.Timing(
-        ss_time=0.8, ds_time=0.6, start_time=1.0, end_time=0.6, swing_height=0.05))
+        ss_time=1.2, ds_time=0.3, start_time=1.0, end_time=0.6, swing_height=0.05))
     amputee_max_forward: float = 0.10  # m
     amputee_width: float = 0.36  # m, nominal lateral distance between foot and stump (0.26 fell sooner)
     amputee_reach_width_min: float = 0.17  # m, a re-aimed step keeps at least this width
     amputee_stump_ss_time: float = 0.35  # s, single support on the stump (the foot swinging)
     amputee_stump_share: float = 0.2  # standing, the ZMP this far from the foot toward the stump
-    # on the stump the CoM drifts (no ankle): every step is placed by the capture point, the step adjustment firing
-    # at this low-passed DCM error (instead of ``recover_threshold``), its steps with ``amputee_recover_ss_time``
-    amputee_recover_threshold: float = 0.025  # m, sagittal
+    # the step adjustment of the stump's swings (and, without ``amputee_capture``, of all steps) fires at this
+    # low-passed DCM error (instead of ``recover_threshold``), its steps with ``amputee_recover_ss_time``
+    # (0.025 m sagittal re-aimed nearly every step, with the symmetric gait's DCM offset, and fell within 8 s)
+    amputee_recover_threshold: float = 0.075  # m, sagittal
     amputee_recover_threshold_lateral: float = 0.075  # m
     amputee_recover_ss_time: float = 0.70  # s
-    # step-to-step capture on the stump: while the foot swings (the stump the only support, no ZMP authority) it is
-    # re-aimed every tick at ξ(T) − b, ξ(T) the DCM the stump's point ZMP carries it to by the landing, b the plan's
-    # own DCM offset from that foothold at its landing; the CoM reference restarts from the estimate at the lift-off
-    amputee_capture: bool = False
+    # step-to-step capture on the stump: while the foot swings (the stump the only support, no ZMP authority) its
+    # foothold is re-aimed every tick at ξ(T) − b, ξ(T) = u + (ξ − u) e^{ωT} the DCM that the stump's point u carries
+    # it to by the landing, b the plan's own DCM offset from that foothold at its landing; the steps after it are
+    # re-planned from it; straight ahead the walk starts with the stump's swing (the foot, with its ankle, supporting)
+    amputee_capture: bool = True
     amputee_capture_stop: float = 0.08  # s before the landing after which the foothold stays
-    amputee_capture_reset: str = "lift"  # "lift": the CoM reference restarts from the estimate at lift-off; "tick":
-    # every tick of the stump's single support; "none"
-    amputee_dcm_plan: bool = False  # the CoM reference follows the ZMP plan's exact DCM (no preview smoothing)
-    amputee_dcm_gain: float | None = None  # the DCM feedback gain of an amputee (None: ``dcm_gain``)
-    amputee_dcm_feedback_max: float | None = None  # m (None: ``dcm_feedback_max``)
-    amputee_leg_kp_scale: float = 1.0  # an amputee's hip roll, hip pitch and knee stiffness scale (both legs)
+    # the capture's DCM takes the centroidal angular momentum L (joint-state belief and gyro) into account: on a point
+    # contact only the momentum about the contact, L + m (c − p) × ċ, is driven by gravity alone, so the CoM velocity
+    # that the swinging leg borrows is given back: ξ = c + (ċ + (L_y, −L_x) / (m h)) / ω
+    amputee_capture_momentum: bool = True
+    amputee_dcm_plan: bool = True  # the CoM reference follows the ZMP plan's exact DCM (the preview smooths the ZMP
+    # off the stump point, where a point contact cannot put it)
+    amputee_dcm_gain: float | None = 1.0  # the DCM feedback gain of an amputee (None: ``dcm_gain``)
 
 
 @dataclass
@@ -170,8 +173,6 @@ class WalkingController:
                              recover_ss_time=params.amputee_recover_ss_time)
             if params.amputee_dcm_gain is not None:
                 params = replace(params, dcm_gain=params.amputee_dcm_gain)
-            if params.amputee_dcm_feedback_max is not None:
-                params = replace(params, dcm_feedback_max=params.amputee_dcm_feedback_max)
         self.p = params
         self.sides = SIDES  # every leg is placed by the IK (a stump by its end point)
         self.foot_sides = tuple(s for s in SIDES if s not in self.stump)  # legs with a foot (sole pose, F/T)
@@ -189,10 +190,6 @@ class WalkingController:
             self.set_arms(arm_setpoints)
         gains = default_gains(self.joints)
         self.kp, self.kd = gains.kp.copy(), gains.kd.copy()
-        if self.stump and params.amputee_leg_kp_scale != 1.0:
-            for i, n in enumerate(self.joints):
-                if n.endswith(("HipRoll", "HipPitch", "KneePitch")):
-                    self.kp[i] *= params.amputee_leg_kp_scale
         # a swinging leg's damping raised toward ζ ≈ 0.5 (hip ≈ 4.8 kg·m², knee ≈ 0.7 kg·m²): the default K_d
         # (ζ ≈ 0.14 at the hip) lets a fast swing overshoot its foothold by 10 cm
         self.kd_swing = {}
@@ -224,8 +221,6 @@ class WalkingController:
         self._quick_ss = None  # the quick steps' single support after a large push (None: ``recover_ss_time``)
         self.lean = np.zeros(2)  # the commanded CoM's (low-passed) lean up a slope
         self._planned_target = None
-        self._capturing = False  # the foot's swing off the stump is being captured
-        self.capture_log: list = []
 
     # -- commands from above ---------------------------------------------------------------------------------
     def set_target(self, x: float, y: float, heading: float | None = None) -> None:
@@ -379,7 +374,7 @@ class WalkingController:
             (0.0 if self.heading is None else wrap(self.heading - yaw))
         first = "left" if (turn > 0.05 or (abs(turn) <= 0.05 and local[1] > 0.05)) else "right"
         if self.stump and self.p.amputee_capture and abs(turn) <= 0.05 and np.hypot(*local) > lim.face_distance:
-            first = self.stump[0]  # straight ahead an amputee starts from the foot (ankle authority), the stump swinging
+            first = self.stump[0]  # straight ahead an amputee starts on the foot (its ankle), the stump swinging
         zmp_now = gait.sample(self.knots, np.array([self.time]))[0]
         self._plan(first, self.time + self.p.timing.start_time, zmp_now, self.time)
         self.mode = "walk"
@@ -398,7 +393,6 @@ class WalkingController:
         # the plan lives in the estimator's frame: both feet where leg odometry puts them now (the landed foot's
         # real landing error, the stance foot's slip), so the CoM reference and its estimate compare like with like
         self.landed[step.side] = self.time
-        self._capturing = False
         if self.p.measured_feet:
             for s in SIDES:
                 self.feet[s] = self._measured_foot(s)
@@ -469,26 +463,30 @@ class WalkingController:
         k = np.exp(-w * (ts - t0))
         return (k[:, None] * gait.sample(self.knots, ts)).sum(0) / k.sum()
 
+    def _capture_dcm(self, st, w: float) -> np.ndarray:
+        """The DCM of the stump's capture, with the centroidal angular momentum's borrowed CoM velocity given back
+        (``amputee_capture_momentum``; the momentum from the estimator's last configuration and velocity)."""
+        xi = st.com[:2] + st.com_velocity[:2] / w
+        if not self.p.amputee_capture_momentum:
+            return xi
+        if not hasattr(self, "_momentum_data"):
+            self._momentum_data = self.kin.model.createData()
+        L = pin.computeCentroidalMomentum(self.kin.model, self._momentum_data, self.est._q, self.est._v).angular
+        return xi + np.array([L[1], -L[0]]) / (self.kin.mass * self.com_height * w)
+
     def _amputee_capture(self, st) -> None:
-        """The foot swings with the stump the only support: re-aim it at the capture point (see ``amputee_capture``)."""
+        """The foot swings with the stump the only support: re-aim it at the capture point (``amputee_capture``)."""
         p, t = self.p, self.time
         step = self.steps[0]
-        w = np.sqrt(GRAVITY / self.com_height)
-        first = not self._capturing
-        self._capturing = True
-        if p.amputee_capture_reset == "tick" or (first and p.amputee_capture_reset == "lift"):
-            self.pc.reset(st.com[:2], st.com_velocity[:2])
-            self.err_f[:] = 0.0
         T = step.t_land - t
         if T < p.amputee_capture_stop:
             return
+        w = np.sqrt(GRAVITY / self.com_height)
         stance = other(step.side)
-        u = st.soles[stance][0][:2]
+        u = st.soles[stance][0][:2]  # the stump's contact point now (it rolls)
         f = self.feet[stance]
-        xi = st.com[:2] + st.com_velocity[:2] / w
-        xi_T = u + (xi - u) * np.exp(w * T)
-        b = self._plan_dcm(step.t_land, w) - step.end[:2]
-        target = xi_T - b
+        xi = self._capture_dcm(st, w)
+        target = u + (xi - u) * np.exp(w * T) - (self._plan_dcm(step.t_land, w) - step.end[:2])
         R = rot(f[3])
         sgn = 1.0 if step.side == "left" else -1.0
         local = R.T @ (target - f[:2])
@@ -496,8 +494,7 @@ class WalkingController:
         local[1] = sgn * np.clip(sgn * local[1], p.reach_width_min, p.reach_width_max)
         end = step.end.copy()
         end[:2] = f[:2] + R @ local
-        self.capture_log.append((t, T, *(xi - u), *(xi_T - u), *b, *(step.end[:2] - f[:2]), *(end[:2] - f[:2])))
-        new = gait.retarget(step, t, end, step.t_land, p.timing.swing_height, p.timing.lift_fraction)
+        new = replace(step, end=end)  # the same swing (its lift and height profile), its foothold moved
         if self._released is step:
             self._released = new
         zmp_now = gait.sample(self.knots, np.array([t]))[0]
@@ -594,7 +591,7 @@ class WalkingController:
             self._begin_walking()
         self.lean += p.slope_lean_filter * (self._slope_lean() - self.lean)
         captured = self.stump and p.amputee_capture and self.mode == "walk" and self.steps and \
-            self.steps[0].side in self.foot_sides
+            self.steps[0].side in self.foot_sides  # the foot's step off the stump: placed by the capture alone
         if captured and self.steps[0].t_lift <= self.time:
             self._amputee_capture(st)
         if p.recover and self.mode == "walk" and self.steps and not captured:
