@@ -122,7 +122,8 @@ class WalkParams:
     amputee_capture_momentum: bool = True
     amputee_dcm_plan: bool = True  # the CoM reference follows the ZMP plan's exact DCM (the preview smooths the ZMP
     # off the stump point, where a point contact cannot put it)
-    amputee_dcm_gain: float | None = 1.0  # the DCM feedback gain of an amputee (None: ``dcm_gain``)
+    amputee_dcm_gain: float | None = 1.0  # the DCM feedback gain of an amputee walking (None: ``dcm_gain``; standing
+    # it is ``dcm_gain``: 1.0 standing rocked the weight off the stump)
 
 
 @dataclass
@@ -171,8 +172,6 @@ class WalkingController:
                              recover_threshold=params.amputee_recover_threshold,
                              recover_threshold_lateral=params.amputee_recover_threshold_lateral,
                              recover_ss_time=params.amputee_recover_ss_time)
-            if params.amputee_dcm_gain is not None:
-                params = replace(params, dcm_gain=params.amputee_dcm_gain)
         self.p = params
         self.sides = SIDES  # every leg is placed by the IK (a stump by its end point)
         self.foot_sides = tuple(s for s in SIDES if s not in self.stump)  # legs with a foot (sole pose, F/T)
@@ -664,7 +663,9 @@ class WalkingController:
             xi_ref = self.pc.x[0] + self.pc.x[1] / w + self.lean
             xi_est = st.com[:2] + st.com_velocity[:2] / w
             self.dcm_error = xi_est - xi_ref
-            shift = p.dcm_gain * self.dcm_error
+            gain = p.amputee_dcm_gain if (self.stump and self.mode == "walk" and p.amputee_dcm_gain is not None) \
+                else p.dcm_gain
+            shift = gain * self.dcm_error
             n = np.hypot(*shift)
             com_cmd -= shift * min(1.0, p.dcm_feedback_max / max(n, 1e-9))
         com_cmd += self.lean
