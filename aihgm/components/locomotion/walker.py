@@ -100,7 +100,8 @@ class WalkParams:
     amputee_timing: gait.Timing = field(default_factory=lambda: gait.Timing(
         ss_time=1.2, ds_time=0.3, start_time=1.0, end_time=0.6, swing_height=0.05))
     amputee_max_forward: float = 0.10  # m
-    amputee_width: float = 0.36  # m, nominal lateral distance between foot and stump (0.26 fell sooner)
+    amputee_width: float = 0.32  # m, nominal lateral distance between foot and stump (0.36: 7/10, 0.40: 1/10 of 22 s
+    # runs without a fall with the capture; 0.26 fell sooner in the preview-planned gait)
     amputee_reach_width_min: float = 0.17  # m, a re-aimed step keeps at least this width
     amputee_stump_ss_time: float = 0.35  # s, single support on the stump (the foot swinging)
     amputee_stump_share: float = 0.2  # standing, the ZMP this far from the foot toward the stump
