@@ -33,7 +33,7 @@ from aihgm.components.locomotion.com_plan import dcm_offset
 from aihgm.components.locomotion.estimator import BaseEstimator
 from aihgm.components.locomotion.footsteps import Foothold, StepLimits, next_footstep, other, rot, wrap
 from aihgm.components.locomotion.leg_ik import SIDES, LegIK, RobotKinematics, rpy_matrix, yaw_matrix
-from aihgm.components.locomotion.preview import GRAVITY, PreviewController
+from aihgm.components.locomotion.preview import GRAVITY, DCMPlanTracker, PreviewController
 from aihgm.components.locomotion.wbik import WholeBodyIK
 
 
@@ -101,19 +101,35 @@ class WalkParams:
     swing_from_estimate: bool = True  # swing leg IK from the estimated pelvis pose
     measured_feet: bool = True  # re-anchor the footholds on the estimator's feet at each touchdown
     # an amputee (a leg whose contact is its stump, a point): the ZMP rests on the stump point in its stance, with
-    # this slower timing and shorter steps
+    # this slower timing (a long stance on the foot, whose ankle has the ZMP authority) and shorter steps
     amputee_timing: gait.Timing = field(default_factory=lambda: gait.Timing(
-        ss_time=0.8, ds_time=0.6, start_time=1.0, end_time=0.6, swing_height=0.05))
+        ss_time=1.2, ds_time=0.3, start_time=1.0, end_time=0.6, swing_height=0.05))
     amputee_max_forward: float = 0.10  # m
-    amputee_width: float = 0.36  # m, nominal lateral distance between foot and stump (0.26 fell sooner)
+    amputee_width: float = 0.32  # m, nominal lateral distance between foot and stump (0.36: 7/10, 0.40: 1/10 of 22 s
+    # runs without a fall with the capture; 0.26 fell sooner in the preview-planned gait)
     amputee_reach_width_min: float = 0.17  # m, a re-aimed step keeps at least this width
     amputee_stump_ss_time: float = 0.35  # s, single support on the stump (the foot swinging)
     amputee_stump_share: float = 0.2  # standing, the ZMP this far from the foot toward the stump
-    # on the stump the CoM drifts (no ankle): every step is placed by the capture point, the step adjustment firing
-    # at this low-passed DCM error (instead of ``recover_threshold``), its steps with ``amputee_recover_ss_time``
-    amputee_recover_threshold: float = 0.025  # m, sagittal
+    # the step adjustment of the stump's swings (and, without ``amputee_capture``, of all steps) fires at this
+    # low-passed DCM error (instead of ``recover_threshold``), its steps with ``amputee_recover_ss_time``
+    # (0.025 m sagittal re-aimed nearly every step, with the symmetric gait's DCM offset, and fell within 8 s)
+    amputee_recover_threshold: float = 0.075  # m, sagittal
     amputee_recover_threshold_lateral: float = 0.075  # m
     amputee_recover_ss_time: float = 0.70  # s
+    # step-to-step capture on the stump: while the foot swings (the stump the only support, no ZMP authority) its
+    # foothold is re-aimed every tick at ξ(T) − b, ξ(T) = u + (ξ − u) e^{ωT} the DCM that the stump's point u carries
+    # it to by the landing, b the plan's own DCM offset from that foothold at its landing; the steps after it are
+    # re-planned from it; straight ahead the walk starts with the stump's swing (the foot, with its ankle, supporting)
+    amputee_capture: bool = True
+    amputee_capture_stop: float = 0.08  # s before the landing after which the foothold stays
+    # the capture's DCM takes the centroidal angular momentum L (joint-state belief and gyro) into account: on a point
+    # contact only the momentum about the contact, L + m (c − p) × ċ, is driven by gravity alone, so the CoM velocity
+    # that the swinging leg borrows is given back: ξ = c + (ċ + (L_y, −L_x) / (m h)) / ω
+    amputee_capture_momentum: bool = True
+    amputee_dcm_plan: bool = True  # the CoM reference follows the ZMP plan's exact DCM (the preview smooths the ZMP
+    # off the stump point, where a point contact cannot put it)
+    amputee_dcm_gain: float | None = 1.0  # the DCM feedback gain of an amputee walking (None: ``dcm_gain``; standing
+    # it is ``dcm_gain``: 1.0 standing rocked the weight off the stump)
 
 
 @dataclass
@@ -243,7 +259,10 @@ class WalkingController:
         self.landed = {s: -1.0 for s in SIDES}  # time of each foot's last touchdown
         self.pelvis_height = st.pelvis[2] - self.ground - self.p.pelvis_drop
         self.com_height = st.com[2] - self.ground - self.p.pelvis_drop
-        self.pc = PreviewController(self.p.preview_dt, self.com_height, self.p.preview_time)
+        if self.stump and self.p.amputee_dcm_plan:
+            self.pc = DCMPlanTracker(self.p.preview_dt, self.com_height, self.p.preview_time)
+        else:
+            self.pc = PreviewController(self.p.preview_dt, self.com_height, self.p.preview_time)
         self.pc.reset(st.com[:2])
         self.c = st.com[:2].copy()
         self.knots = gait.zmp_knots(0.0, st.com[:2], [], self._rest_zmp(self.feet) if self.stump else st.com[:2],
@@ -365,6 +384,8 @@ class WalkingController:
         turn = np.arctan2(local[1], local[0]) if np.hypot(*local) > lim.face_distance else \
             (0.0 if self.heading is None else wrap(self.heading - yaw))
         first = "left" if (turn > 0.05 or (abs(turn) <= 0.05 and local[1] > 0.05)) else "right"
+        if self.stump and self.p.amputee_capture and abs(turn) <= 0.05 and np.hypot(*local) > lim.face_distance:
+            first = self.stump[0]  # straight ahead an amputee starts on the foot (its ankle), the stump swinging
         zmp_now = gait.sample(self.knots, np.array([self.time]))[0]
         self._plan(first, self.time + self.p.timing.start_time, zmp_now, self.time)
         self.mode = "walk"
@@ -449,6 +470,49 @@ class WalkingController:
         self.quick_left = p.recover_steps + 1
         zmp_now = gait.sample(self.knots, np.array([t]))[0]
         self._plan(step.side, new.t_lift, zmp_now, t, first=new, quick=p.recover_steps)
+
+    def _plan_dcm(self, t0: float, w: float) -> np.ndarray:
+        """The DCM of the current ZMP plan at ``t0``: ξ(t0) = ω ∫ e^{−ω(s−t0)} z(s) ds (the bounded solution)."""
+        ts = t0 + self.p.preview_dt * np.arange(int(4.0 / self.p.preview_dt))
+        k = np.exp(-w * (ts - t0))
+        return (k[:, None] * gait.sample(self.knots, ts)).sum(0) / k.sum()
+
+    def _capture_dcm(self, st, w: float) -> np.ndarray:
+        """The DCM of the stump's capture, with the centroidal angular momentum's borrowed CoM velocity given back
+        (``amputee_capture_momentum``; the momentum from the estimator's last configuration and velocity)."""
+        xi = st.com[:2] + st.com_velocity[:2] / w
+        if not self.p.amputee_capture_momentum:
+            return xi
+        if not hasattr(self, "_momentum_data"):
+            self._momentum_data = self.kin.model.createData()
+        L = pin.computeCentroidalMomentum(self.kin.model, self._momentum_data, self.est._q, self.est._v).angular
+        return xi + np.array([L[1], -L[0]]) / (self.kin.mass * self.com_height * w)
+
+    def _amputee_capture(self, st) -> None:
+        """The foot swings with the stump the only support: re-aim it at the capture point (``amputee_capture``)."""
+        p, t = self.p, self.time
+        step = self.steps[0]
+        T = step.t_land - t
+        if T < p.amputee_capture_stop:
+            return
+        w = np.sqrt(GRAVITY / self.com_height)
+        stance = other(step.side)
+        u = st.soles[stance][0][:2]  # the stump's contact point now (it rolls)
+        f = self.feet[stance]
+        xi = self._capture_dcm(st, w)
+        target = u + (xi - u) * np.exp(w * T) - (self._plan_dcm(step.t_land, w) - step.end[:2])
+        R = rot(f[3])
+        sgn = 1.0 if step.side == "left" else -1.0
+        local = R.T @ (target - f[:2])
+        local[0] = np.clip(local[0], -p.reach_backward, p.reach_forward)
+        local[1] = sgn * np.clip(sgn * local[1], p.reach_width_min, p.reach_width_max)
+        end = step.end.copy()
+        end[:2] = f[:2] + R @ local
+        new = replace(step, end=end)  # the same swing (its lift and height profile), its foothold moved
+        if self._released is step:
+            self._released = new
+        zmp_now = gait.sample(self.knots, np.array([t]))[0]
+        self._plan(step.side, new.t_lift, zmp_now, t, first=new, quick=0)
 
     def _swing_blocked(self, step: gait.Step) -> None:
         """The swing foot's F/T feels a horizontal push mid-swing (it ran into something): it lands where it is now
@@ -542,7 +606,11 @@ class WalkingController:
         if self.mode == "stand" and self._wants_to_walk() and len(self._stump_down) == len(self.stump):
             self._begin_walking()
         self.lean += p.slope_lean_filter * (self._slope_lean() - self.lean)
-        if p.recover and self.mode == "walk" and self.steps:
+        captured = self.stump and p.amputee_capture and self.mode == "walk" and self.steps and \
+            self.steps[0].side in self.foot_sides  # the foot's step off the stump: placed by the capture alone
+        if captured and self.steps[0].t_lift <= self.time:
+            self._amputee_capture(st)
+        if p.recover and self.mode == "walk" and self.steps and not captured:
             w = np.sqrt(GRAVITY / self.com_height)
             err = st.com[:2] + st.com_velocity[:2] / w - (self.pc.x[0] + self.pc.x[1] / w + self.lean)
             self.err_f += p.recover_filter * (err - self.err_f)
@@ -616,7 +684,9 @@ class WalkingController:
             xi_ref = self.pc.x[0] + self.pc.x[1] / w + self.lean
             xi_est = st.com[:2] + st.com_velocity[:2] / w
             self.dcm_error = xi_est - xi_ref
-            shift = p.dcm_gain * self.dcm_error
+            gain = p.amputee_dcm_gain if (self.stump and self.mode == "walk" and p.amputee_dcm_gain is not None) \
+                else p.dcm_gain
+            shift = gain * self.dcm_error
             n = np.hypot(*shift)
             com_cmd -= shift * min(1.0, p.dcm_feedback_max / max(n, 1e-9))
         com_cmd += self.lean
