@@ -66,6 +66,12 @@ class BaseEstimator:
             self.contact[s] = down
         return self.update(prop)
 
+    def angular_momentum(self) -> np.ndarray:
+        """The centroidal angular momentum L (world frame, kg·m²/s) of the last update's configuration and velocity."""
+        if not hasattr(self, "_momentum_data"):
+            self._momentum_data = self.kin.model.createData()
+        return pin.computeCentroidalMomentum(self.kin.model, self._momentum_data, self._q, self._v).angular.copy()
+
     def _relative_soles(self, prop, R):
         kin, q = self.kin, self._q
         q[:3] = 0.0

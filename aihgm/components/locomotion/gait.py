@@ -38,7 +38,6 @@ class Step:
     airborne: bool = False  # the step starts mid-swing (a re-target): no lift phase, horizontal motion at once
     normal_start: np.ndarray | None = None  # ground normal under the foot at lift-off (None: level)
     normal_end: np.ndarray | None = None  # ground normal expected at the foothold
-    clearance: float | None = None  # m, an airborne re-target's top above its foothold (None: half the swing height)
 
 
 def retarget(step: Step, t: float, end, t_land: float, height: float, lift_fraction: float = 0.15) -> Step:
@@ -51,14 +50,13 @@ def retarget(step: Step, t: float, end, t_land: float, height: float, lift_fract
     end = np.array(end, float)
     if t <= step.t_lift:
         return Step(step.side, step.start, end, step.stance, step.t_lift, t_land, step.v0, step.airborne,
-                    step.normal_start, step.normal_end, step.clearance)
+                    step.normal_start, step.normal_end)
     dt = 1e-3
     here = swing_pose(step, t, height, lift_fraction)
     before = swing_pose(step, t - dt, height, lift_fraction)
     v = (here - before) / dt
     v[3] = ((here[3] - before[3] + np.pi) % (2 * np.pi) - np.pi) / dt
-    return Step(step.side, here, end, step.stance, t, t_land, v[[0, 1, 3]], True, step.normal_start, step.normal_end,
-                step.clearance)
+    return Step(step.side, here, end, step.stance, t, t_land, v[[0, 1, 3]], True, step.normal_start, step.normal_end)
 
 
 def minimum_jerk(s):
@@ -81,7 +79,7 @@ def swing_pose(step: Step, t: float, height: float, lift_fraction: float = 0.15)
     a, b = step.start, step.end
     dyaw = (b[3] - a[3] + np.pi) % (2 * np.pi) - np.pi
     if step.airborne:  # a re-target: horizontal quintic from the current velocity, then the vertical landing
-        top = max(a[2], b[2] + (0.5 * height if step.clearance is None else step.clearance))
+        top = max(a[2], b[2] + 0.5 * height)
         z = a[2] + minimum_jerk(s / 0.3)[0] * (top - a[2]) if s < 0.5 else \
             top + minimum_jerk((s - 0.5) / 0.5)[0] * (b[2] - top)
         p0 = np.array([a[0], a[1], 0.0])

@@ -63,11 +63,10 @@ class WalkParams:
     recover_push_ss_time: float | None = None  # s, single support of the quick steps after a large push (None: as above)
     recover_push_error: float = 0.12  # m, a forward DCM error at the re-aim beyond which it counts as a large push
     recover_steps: int = 2  # steps after the re-aimed one that keep the short timing
-    recover_blank: int = 0  # ticks after a foot's contact onset in which no step adjustment fires: the landing impact
+    recover_blank: int = 1  # ticks after a foot's contact onset in which no step adjustment fires: the landing impact
     # makes the kinematic CoM velocity spike (1.16 m/s estimated for 0.6 true), faking a push (0: off)
-    recover_again_time: float | None = None  # s: a re-aimed step is re-aimed again only while at least this long
+    recover_again_time: float | None = 0.25  # s: a re-aimed step is re-aimed again only while at least this long
     # remains to its landing (a second re-aim late in a fast swing asks more than the leg can do; None: any time)
-    recover_clearance: float | None = None  # m, a re-aimed swing's top above its foothold (None: half the swing height)
     reach_forward: float = 0.55  # m, reachable foothold relative to the stance foot (its frame)
     reach_backward: float = 0.40
     reach_width_min: float = 0.17  # no leg crossing
@@ -458,8 +457,6 @@ class WalkingController:
             self.pc.reset(st.com[:2], st.com_velocity[:2])
             self.err_f[:] = 0.0
         new = gait.retarget(step, t, end, t + T, p.timing.swing_height, p.timing.lift_fraction)
-        if p.recover_clearance is not None:
-            new.clearance = p.recover_clearance
         if self._released is step:
             self._released = new
         self._reaimed = new
@@ -483,9 +480,7 @@ class WalkingController:
         xi = st.com[:2] + st.com_velocity[:2] / w
         if not self.p.amputee_capture_momentum:
             return xi
-        if not hasattr(self, "_momentum_data"):
-            self._momentum_data = self.kin.model.createData()
-        L = pin.computeCentroidalMomentum(self.kin.model, self._momentum_data, self.est._q, self.est._v).angular
+        L = self.est.angular_momentum()
         return xi + np.array([L[1], -L[0]]) / (self.kin.mass * self.com_height * w)
 
     def _amputee_capture(self, st) -> None:
