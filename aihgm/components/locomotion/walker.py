@@ -45,6 +45,7 @@ class WalkParams:
     timing: gait.Timing = field(default_factory=gait.Timing)
     limits: StepLimits = field(default_factory=lambda: StepLimits(max_forward=0.30, max_turn_out=0.40, max_turn_in=0.20))
     pelvis_drop: float = 0.0  # m below the initial standing height
+    pelvis_drop_time: float = 0.0  # s over which the pelvis is lowered to it from the start (0: at once)
     gravity_ff: bool = True
     dcm_gain: float = 0.5  # commanded CoM shift per m of DCM error (estimate − reference)
     dcm_feedback_max: float = 0.03  # m, the DCM feedback's shift of the commanded CoM is clipped here
@@ -73,6 +74,9 @@ class WalkParams:
     leg_damping: tuple = (("HipYaw", 40.0), ("HipRoll", 150.0), ("HipPitch", 150.0), ("KneePitch", 70.0))  # N·m·s/rad
     early_touchdown: bool = True  # a swing foot's F/T contact late in the swing ends the step at once
     early_touchdown_phase: float = 0.9  # of the swing, from which a contact counts as the landing
+    # an early landing moves the rest of the timeline earlier, only for a step moving the foot at least this far
+    # (a step turning in place keeps its timeline: shifting it each step grew a lateral CoM sway into falls)
+    early_touchdown_shift_min_travel: float = 0.0  # m
     adopt_terrain: bool = False  # take the measured sole attitude at touchdown as the ground's (off: a foot rolled on
     # its edge at touchdown was taken for a 13° slope and toppled the random-target runs; no gain measured on the ramp)
     terrain_deadband: float = 0.035  # rad: a measured sole tilt below it is taken as level ground
@@ -481,6 +485,8 @@ class WalkingController:
         """The swing foot's F/T reports contact before the planned landing: the step ends now and the rest of the
         timeline moves earlier by as much (re-planned from the measured feet as at any touchdown)."""
         shift = step.t_land - self.time
+        if np.hypot(*(step.end[:2] - step.start[:2])) < self.p.early_touchdown_shift_min_travel:
+            shift = 0.0  # the foot is down; the next lift keeps its time
         step.t_land = self.time
         self.early_touchdowns += 1
         self._shift_timeline(-shift)
@@ -600,7 +606,10 @@ class WalkingController:
             n = np.hypot(*shift)
             com_cmd -= shift * min(1.0, p.dcm_feedback_max / max(n, 1e-9))
         com_cmd += self.lean
-        q = self.ik.solve(com_cmd, ground + self.pelvis_height, R_pelvis, soles, self.q_fixed, self.fixed_idx)
+        height = self.pelvis_height
+        if p.pelvis_drop_time > 0:  # lowered gradually from the initial height
+            height += p.pelvis_drop * (1.0 - gait.minimum_jerk(t / p.pelvis_drop_time)[0])
+        q = self.ik.solve(com_cmd, ground + height, R_pelvis, soles, self.q_fixed, self.fixed_idx)
         if swing is not None and p.swing_from_estimate and swing.side in self.foot_sides:
             # the swing leg reaches its target from where the pelvis really is (leg odometry + IMU), so stance-leg
             # compliance (a sagging hip) does not carry the landing off the plan
