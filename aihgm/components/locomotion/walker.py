@@ -64,6 +64,7 @@ class WalkParams:
     recover_push_ss_time: float | None = None  # s, single support of the quick steps after a large push (None: as above)
     recover_push_error: float = 0.12  # m, a forward DCM error at the re-aim beyond which it counts as a large push
     recover_steps: int = 2  # steps after the re-aimed one that keep the short timing
+    recover_max_turn: tuple | None = None  # rad (out, in): the turn per step of those steps is clipped here (None: off)
     reach_forward: float = 0.55  # m, reachable foothold relative to the stance foot (its frame)
     reach_backward: float = 0.40
     reach_width_min: float = 0.17  # no leg crossing
@@ -317,7 +318,10 @@ class WalkingController:
         arrived_once = False
         horizon = t_now + self.p.preview_time + 1.0
         for _ in range(60):
-            nxt, arrived = next_footstep(self._foothold_of(feet, stance_side), self.target, self.heading, lim)
+            lim_k = lim if not (quick > 0 and p.recover_max_turn) else \
+                replace(lim, max_turn_out=min(lim.max_turn_out, p.recover_max_turn[0]),
+                        max_turn_in=min(lim.max_turn_in, p.recover_max_turn[1]))
+            nxt, arrived = next_footstep(self._foothold_of(feet, stance_side), self.target, self.heading, lim_k)
             swing = nxt.side
             start = feet[swing].copy()
             n = normals[stance_side]  # the ground is taken to continue in the stance foot's plane
