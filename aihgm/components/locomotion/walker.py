@@ -42,8 +42,11 @@ class WalkParams:
     period: float = 0.04  # s, the stability level's tick
     preview_dt: float = 0.01  # s, the preview controller's sample
     preview_time: float = 1.6  # s
-    timing: gait.Timing = field(default_factory=gait.Timing)
-    limits: StepLimits = field(default_factory=lambda: StepLimits(max_forward=0.30, max_turn_out=0.40, max_turn_in=0.20))
+    timing: gait.Timing = field(default_factory=lambda: gait.Timing(end_time=0.2))
+    # turning 0.5 rad out / 0.3 in per step; the target is faced while farther than 0.4 m (side-stepping from 0.7 m
+    # took up to 4 s at 0.06 m per step)
+    limits: StepLimits = field(default_factory=lambda: StepLimits(max_forward=0.30, max_turn_out=0.50, max_turn_in=0.30,
+                                                                  face_distance=0.4))
     pelvis_drop: float = 0.0  # m below the initial standing height
     pelvis_drop_time: float = 0.0  # s over which the pelvis is lowered to it from the start (0: at once)
     gravity_ff: bool = True
@@ -64,7 +67,7 @@ class WalkParams:
     recover_push_ss_time: float | None = None  # s, single support of the quick steps after a large push (None: as above)
     recover_push_error: float = 0.12  # m, a forward DCM error at the re-aim beyond which it counts as a large push
     recover_steps: int = 2  # steps after the re-aimed one that keep the short timing
-    recover_max_turn: tuple | None = None  # rad (out, in): the turn per step of those steps is clipped here (None: off)
+    recover_max_turn: tuple | None = (0.40, 0.20)  # rad (out, in): those steps turn no more (None: as ``limits``)
     reach_forward: float = 0.55  # m, reachable foothold relative to the stance foot (its frame)
     reach_backward: float = 0.40
     reach_width_min: float = 0.17  # no leg crossing
@@ -75,9 +78,14 @@ class WalkParams:
     leg_damping: tuple = (("HipYaw", 40.0), ("HipRoll", 150.0), ("HipPitch", 150.0), ("KneePitch", 70.0))  # N·m·s/rad
     early_touchdown: bool = True  # a swing foot's F/T contact late in the swing ends the step at once
     early_touchdown_phase: float = 0.9  # of the swing, from which a contact counts as the landing
+    # a step turning in place (the foot moving less than ``short_step_travel``, turning more than ``short_step_turn``)
+    # has no momentum to catch: its single support is ``short_step_ss_time`` (None: the nominal one; 0.5 s fell)
+    short_step_ss_time: float | None = 0.55  # s
+    short_step_travel: float = 0.25  # m
+    short_step_turn: float = 0.15  # rad
     # an early landing moves the rest of the timeline earlier, only for a step moving the foot at least this far
     # (a step turning in place keeps its timeline: shifting it each step grew a lateral CoM sway into falls)
-    early_touchdown_shift_min_travel: float = 0.0  # m
+    early_touchdown_shift_min_travel: float = 0.25  # m
     adopt_terrain: bool = False  # take the measured sole attitude at touchdown as the ground's (off: a foot rolled on
     # its edge at touchdown was taken for a 13° slope and toppled the random-target runs; no gain measured on the ramp)
     terrain_deadband: float = 0.035  # rad: a measured sole tilt below it is taken as level ground
@@ -157,11 +165,14 @@ class WalkingController:
         if self.stump:
             params = replace(params, timing=params.amputee_timing,
                              limits=replace(params.limits, max_forward=params.amputee_max_forward,
-                                            width=params.amputee_width),
+                                            width=params.amputee_width, max_turn_out=0.40, max_turn_in=0.20,
+                                            face_distance=0.7),
                              reach_width_min=params.amputee_reach_width_min,
                              recover_threshold=params.amputee_recover_threshold,
                              recover_threshold_lateral=params.amputee_recover_threshold_lateral,
-                             recover_ss_time=params.amputee_recover_ss_time)
+                             recover_ss_time=params.amputee_recover_ss_time,
+                             # the amputee keeps the slower turning and timeline of before the walking-speed tuning
+                             recover_max_turn=None, short_step_ss_time=None, early_touchdown_shift_min_travel=0.0)
         self.p = params
         self.sides = SIDES  # every leg is placed by the IK (a stump by its end point)
         self.foot_sides = tuple(s for s in SIDES if s not in self.stump)  # legs with a foot (sole pose, F/T)
@@ -333,6 +344,9 @@ class WalkingController:
             ss, ds = (self._quick_ss or p.recover_ss_time, p.recover_ds_time) if fast else (tm.ss_time, tm.ds_time)
             if stance_side in self.stump:  # on a point the CoM cannot be held: a short single support
                 ss = min(ss, p.amputee_stump_ss_time)
+            elif p.short_step_ss_time and not fast and np.hypot(*(end[:2] - start[:2])) < p.short_step_travel and \
+                    abs(wrap(end[3] - start[3])) > p.short_step_turn:
+                ss = p.short_step_ss_time  # a step turning in place: no momentum to catch, the swing is short
             steps.append(gait.Step(swing, start, end, zmp, t, t + ss, normal_start=normals[swing].copy(), normal_end=n.copy()))
             feet[swing] = end
             normals[swing] = n
