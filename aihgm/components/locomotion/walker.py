@@ -42,9 +42,13 @@ class WalkParams:
     period: float = 0.04  # s, the stability level's tick
     preview_dt: float = 0.01  # s, the preview controller's sample
     preview_time: float = 1.6  # s
-    timing: gait.Timing = field(default_factory=gait.Timing)
-    limits: StepLimits = field(default_factory=lambda: StepLimits(max_forward=0.30, max_turn_out=0.40, max_turn_in=0.20))
+    timing: gait.Timing = field(default_factory=lambda: gait.Timing(end_time=0.2))
+    # turning 0.5 rad out / 0.3 in per step; the target is faced while farther than 0.4 m (side-stepping from 0.7 m
+    # took up to 4 s at 0.06 m per step)
+    limits: StepLimits = field(default_factory=lambda: StepLimits(max_forward=0.30, max_turn_out=0.50, max_turn_in=0.30,
+                                                                  face_distance=0.4))
     pelvis_drop: float = 0.0  # m below the initial standing height
+    pelvis_drop_time: float = 0.0  # s over which the pelvis is lowered to it from the start (0: at once)
     gravity_ff: bool = True
     dcm_gain: float = 0.5  # commanded CoM shift per m of DCM error (estimate − reference)
     dcm_feedback_max: float = 0.03  # m, the DCM feedback's shift of the commanded CoM is clipped here
@@ -67,6 +71,7 @@ class WalkParams:
     # makes the kinematic CoM velocity spike (1.16 m/s estimated for 0.6 true), faking a push (0: off)
     recover_again_time: float | None = 0.25  # s: a re-aimed step is re-aimed again only while at least this long
     # remains to its landing (a second re-aim late in a fast swing asks more than the leg can do; None: any time)
+    recover_max_turn: tuple | None = (0.40, 0.20)  # rad (out, in): those steps turn no more (None: as ``limits``)
     reach_forward: float = 0.55  # m, reachable foothold relative to the stance foot (its frame)
     reach_backward: float = 0.40
     reach_width_min: float = 0.17  # no leg crossing
@@ -77,6 +82,14 @@ class WalkParams:
     leg_damping: tuple = (("HipYaw", 40.0), ("HipRoll", 150.0), ("HipPitch", 150.0), ("KneePitch", 70.0))  # N·m·s/rad
     early_touchdown: bool = True  # a swing foot's F/T contact late in the swing ends the step at once
     early_touchdown_phase: float = 0.9  # of the swing, from which a contact counts as the landing
+    # a step turning in place (the foot moving less than ``short_step_travel``, turning more than ``short_step_turn``)
+    # has no momentum to catch: its single support is ``short_step_ss_time`` (None: the nominal one; 0.5 s fell)
+    short_step_ss_time: float | None = 0.55  # s
+    short_step_travel: float = 0.25  # m
+    short_step_turn: float = 0.15  # rad
+    # an early landing moves the rest of the timeline earlier, only for a step moving the foot at least this far
+    # (a step turning in place keeps its timeline: shifting it each step grew a lateral CoM sway into falls)
+    early_touchdown_shift_min_travel: float = 0.25  # m
     adopt_terrain: bool = False  # take the measured sole attitude at touchdown as the ground's (off: a foot rolled on
     # its edge at touchdown was taken for a 13° slope and toppled the random-target runs; no gain measured on the ramp)
     terrain_deadband: float = 0.035  # rad: a measured sole tilt below it is taken as level ground
@@ -172,11 +185,14 @@ class WalkingController:
         if self.stump:
             params = replace(params, timing=params.amputee_timing,
                              limits=replace(params.limits, max_forward=params.amputee_max_forward,
-                                            width=params.amputee_width),
+                                            width=params.amputee_width, max_turn_out=0.40, max_turn_in=0.20,
+                                            face_distance=0.7),
                              reach_width_min=params.amputee_reach_width_min,
                              recover_threshold=params.amputee_recover_threshold,
                              recover_threshold_lateral=params.amputee_recover_threshold_lateral,
-                             recover_ss_time=params.amputee_recover_ss_time)
+                             recover_ss_time=params.amputee_recover_ss_time,
+                             # the amputee keeps the slower turning and timeline of before the walking-speed tuning
+                             recover_max_turn=None, short_step_ss_time=None, early_touchdown_shift_min_travel=0.0)
         self.p = params
         self.sides = SIDES  # every leg is placed by the IK (a stump by its end point)
         self.foot_sides = tuple(s for s in SIDES if s not in self.stump)  # legs with a foot (sole pose, F/T)
@@ -342,7 +358,10 @@ class WalkingController:
         arrived_once = False
         horizon = t_now + self.p.preview_time + 1.0
         for _ in range(60):
-            nxt, arrived = next_footstep(self._foothold_of(feet, stance_side), self.target, self.heading, lim)
+            lim_k = lim if not (quick > 0 and p.recover_max_turn) else \
+                replace(lim, max_turn_out=min(lim.max_turn_out, p.recover_max_turn[0]),
+                        max_turn_in=min(lim.max_turn_in, p.recover_max_turn[1]))
+            nxt, arrived = next_footstep(self._foothold_of(feet, stance_side), self.target, self.heading, lim_k)
             swing = nxt.side
             start = feet[swing].copy()
             n = normals[stance_side]  # the ground is taken to continue in the stance foot's plane
@@ -354,6 +373,9 @@ class WalkingController:
             ss, ds = (self._quick_ss or p.recover_ss_time, p.recover_ds_time) if fast else (tm.ss_time, tm.ds_time)
             if stance_side in self.stump:  # on a point the CoM cannot be held: a short single support
                 ss = min(ss, p.amputee_stump_ss_time)
+            elif p.short_step_ss_time and not fast and np.hypot(*(end[:2] - start[:2])) < p.short_step_travel and \
+                    abs(wrap(end[3] - start[3])) > p.short_step_turn:
+                ss = p.short_step_ss_time  # a step turning in place: no momentum to catch, the swing is short
             steps.append(gait.Step(swing, start, end, zmp, t, t + ss, normal_start=normals[swing].copy(), normal_end=n.copy()))
             feet[swing] = end
             normals[swing] = n
@@ -554,6 +576,8 @@ class WalkingController:
         """The swing foot's F/T reports contact before the planned landing: the step ends now and the rest of the
         timeline moves earlier by as much (re-planned from the measured feet as at any touchdown)."""
         shift = step.t_land - self.time
+        if np.hypot(*(step.end[:2] - step.start[:2])) < self.p.early_touchdown_shift_min_travel:
+            shift = 0.0  # the foot is down; the next lift keeps its time
         step.t_land = self.time
         self.early_touchdowns += 1
         self._shift_timeline(-shift)
@@ -685,7 +709,10 @@ class WalkingController:
             n = np.hypot(*shift)
             com_cmd -= shift * min(1.0, p.dcm_feedback_max / max(n, 1e-9))
         com_cmd += self.lean
-        q = self.ik.solve(com_cmd, ground + self.pelvis_height, R_pelvis, soles, self.q_fixed, self.fixed_idx)
+        height = self.pelvis_height
+        if p.pelvis_drop_time > 0:  # lowered gradually from the initial height
+            height += p.pelvis_drop * (1.0 - gait.minimum_jerk(t / p.pelvis_drop_time)[0])
+        q = self.ik.solve(com_cmd, ground + height, R_pelvis, soles, self.q_fixed, self.fixed_idx)
         if swing is not None and p.swing_from_estimate and swing.side in self.foot_sides:
             # the swing leg reaches its target from where the pelvis really is (leg odometry + IMU), so stance-leg
             # compliance (a sagging hip) does not carry the landing off the plan
