@@ -38,6 +38,8 @@ class Step:
     airborne: bool = False  # the step starts mid-swing (a re-target): no lift phase, horizontal motion at once
     normal_start: np.ndarray | None = None  # ground normal under the foot at lift-off (None: level)
     normal_end: np.ndarray | None = None  # ground normal expected at the foothold
+    stance_end: np.ndarray | None = None  # (x, y) where the ZMP is at the landing, moving linearly from ``stance``
+    # over the single support (None: held at ``stance``)
 
 
 def retarget(step: Step, t: float, end, t_land: float, height: float, lift_fraction: float = 0.15) -> Step:
@@ -50,13 +52,18 @@ def retarget(step: Step, t: float, end, t_land: float, height: float, lift_fract
     end = np.array(end, float)
     if t <= step.t_lift:
         return Step(step.side, step.start, end, step.stance, step.t_lift, t_land, step.v0, step.airborne,
-                    step.normal_start, step.normal_end)
+                    step.normal_start, step.normal_end, step.stance_end)
     dt = 1e-3
     here = swing_pose(step, t, height, lift_fraction)
     before = swing_pose(step, t - dt, height, lift_fraction)
     v = (here - before) / dt
     v[3] = ((here[3] - before[3] + np.pi) % (2 * np.pi) - np.pi) / dt
-    return Step(step.side, here, end, step.stance, t, t_land, v[[0, 1, 3]], True, step.normal_start, step.normal_end)
+    stance = step.stance
+    if step.stance_end is not None:  # the rolling ZMP from where it is now
+        a = min(max((t - step.t_lift) / (step.t_land - step.t_lift), 0.0), 1.0)
+        stance = (1 - a) * np.asarray(step.stance) + a * np.asarray(step.stance_end)
+    return Step(step.side, here, end, stance, t, t_land, v[[0, 1, 3]], True, step.normal_start, step.normal_end,
+                step.stance_end)
 
 
 def minimum_jerk(s):
@@ -118,7 +125,7 @@ def zmp_knots(t0: float, zmp_now, steps: list[Step], final_midpoint, end_time: f
     for st in steps:
         if st.t_lift > t + 1e-9:
             knots.append((st.t_lift, *st.stance[:2]))
-        knots.append((st.t_land, *st.stance[:2]))
+        knots.append((st.t_land, *(st.stance if st.stance_end is None else st.stance_end)[:2]))
         t = st.t_land
     knots.append((t + end_time, *np.asarray(final_midpoint)[:2]))
     knots.append((t + end_time + 1e3, *np.asarray(final_midpoint)[:2]))

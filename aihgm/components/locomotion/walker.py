@@ -117,9 +117,18 @@ class WalkParams:
     amputee_timing: gait.Timing = field(default_factory=lambda: gait.Timing(
         ss_time=1.2, ds_time=0.3, start_time=1.0, end_time=0.6, swing_height=0.05))
     amputee_max_forward: float = 0.10  # m
-    amputee_width: float = 0.32  # m, nominal lateral distance between foot and stump (0.36: 7/10, 0.40: 1/10 of 22 s
-    # runs without a fall with the capture; 0.26 fell sooner in the preview-planned gait)
+    amputee_width: float = 0.34  # m, nominal lateral distance between foot and stump (0.36: 7/10, 0.40: 1/10 of 22 s
+    # runs without a fall with the capture; 0.26 fell sooner in the preview-planned gait; 0.32 before the roll gain
+    # and the rolling ZMP)
     amputee_reach_width_min: float = 0.17  # m, a re-aimed step keeps at least this width
+    # in the foot's single support the planned ZMP rolls from ``amputee_zmp_roll`` behind to as far ahead of a point
+    # ``amputee_zmp_roll_centre`` ahead of the sole centre (toward the toe), so the CoM keeps moving over the long
+    # stance instead of stopping on the foot (0, 0: held at the centre; 0.03 or more either way fell sooner)
+    amputee_zmp_roll: float = 0.01  # m
+    amputee_zmp_roll_centre: float = 0.01  # m
+    amputee_roll_gain: float = 0.4  # the commanded pelvis rolls against the IMU's measured roll by this fraction of
+    # it (the yielding hips let the pelvis roll 2-8 deg, the CoM going with it; 0: upright; also countering the
+    # pitch fell sooner: 0.5 4/10, 1.0 0/10 of 22 s runs without a fall)
     amputee_stump_ss_time: float = 0.35  # s, single support on the stump (the foot swinging)
     amputee_stump_share: float = 0.2  # standing, the ZMP this far from the foot toward the stump
     # the step adjustment of the stump's swings (and, without ``amputee_capture``, of all steps) fires at this
@@ -376,7 +385,13 @@ class WalkingController:
             elif p.short_step_ss_time and not fast and np.hypot(*(end[:2] - start[:2])) < p.short_step_travel and \
                     abs(wrap(end[3] - start[3])) > p.short_step_turn:
                 ss = p.short_step_ss_time  # a step turning in place: no momentum to catch, the swing is short
-            steps.append(gait.Step(swing, start, end, zmp, t, t + ss, normal_start=normals[swing].copy(), normal_end=n.copy()))
+            zmp_end = None
+            if self.stump and p.amputee_zmp_roll and stance_side not in self.stump:  # heel to toe on the foot
+                roll = rot(feet[stance_side][3]) @ np.array([p.amputee_zmp_roll, 0.0])
+                mid = zmp + rot(feet[stance_side][3]) @ np.array([p.amputee_zmp_roll_centre, 0.0])
+                zmp, zmp_end = mid - roll, mid + roll
+            steps.append(gait.Step(swing, start, end, zmp, t, t + ss, normal_start=normals[swing].copy(), normal_end=n.copy(),
+                                   stance_end=zmp_end))
             feet[swing] = end
             normals[swing] = n
             stance_side = swing
@@ -453,7 +468,7 @@ class WalkingController:
         if step.t_land - t < 0.12:  # too late to re-aim this one: the next replanning catches it
             return
         stance = other(step.side)
-        u = step.stance
+        u = step.stance if step.stance_end is None else (np.asarray(step.stance) + step.stance_end) / 2
         f = self.feet[stance]
         R = rot(f[3])
         T = min(step.t_land - t, max(p.recover_swing_left, step.t_lift - t + p.recover_ss_time * 0.6))
@@ -697,6 +712,9 @@ class WalkingController:
         yaw = float(yaws[0] + wrap(yaws[1] - yaws[0]) / 2) if len(yaws) == 2 else float(yaws[0])
         ground = float(np.mean([self.feet[s][2] for s in SIDES]))
         R_pelvis = yaw_matrix(yaw)
+        if self.stump and p.amputee_roll_gain and st is not None:  # roll against the measured roll
+            Rl = yaw_matrix(float(np.arctan2(st.R[1, 0], st.R[0, 0]))).T @ st.R
+            R_pelvis = R_pelvis @ rpy_matrix(-p.amputee_roll_gain * float(np.arctan2(Rl[2, 1], Rl[2, 2])), 0.0, 0.0)
         com_cmd = self.c.copy()
         if p.dcm_gain:
             w = np.sqrt(GRAVITY / self.com_height)
