@@ -156,7 +156,7 @@ def test_estimator_tracks_ground_truth_while_standing():
 
 # -- the ZMP-preview walker's pieces ------------------------------------------------------------------------------
 from aihgm.components.locomotion import gait  # noqa: E402
-from aihgm.components.locomotion.preview import PreviewController, cart_table  # noqa: E402
+from aihgm.components.locomotion.preview import DCMPlanTracker, PreviewController, cart_table  # noqa: E402
 from aihgm.components.locomotion.wbik import WholeBodyIK  # noqa: E402
 
 
@@ -178,6 +178,24 @@ def test_preview_controller_tracks_a_stepping_zmp_reference():
     np.testing.assert_allclose(pc.com, [1.5, 0.0], atol=1e-3)
     A, B, C = cart_table(dt, zc)
     assert C[0, 2] == pytest.approx(-zc / 9.81)
+
+
+def test_dcm_plan_tracker_puts_its_zmp_exactly_on_the_plan_and_ends_on_it():
+    """The amputee's CoM reference: its ZMP is the planned one at every sample (a point contact allows no other),
+    while its CoM stays bounded and comes to rest over the final ZMP."""
+    dt, zc = 0.01, 0.9
+    tracker = DCMPlanTracker(dt, zc, preview_time=1.6)
+    steps = [gait.Step("left", np.zeros(4), np.zeros(4), np.array([0.1 * k, 0.15 * (-1) ** k]), 2.2 + 1.5 * k,
+                       2.2 + 1.5 * k + 1.2) for k in range(4)]
+    knots = gait.zmp_knots(1.7, np.zeros(2), steps, np.array([0.35, 0.0]), 0.6)
+    ref = gait.sample(knots, dt * np.arange(1, 1200 + tracker.horizon + 1))
+    path = []
+    for k in range(1200):
+        path.append(tracker.advance(ref[k:]))
+        np.testing.assert_allclose(tracker.zmp, ref[k], atol=1e-9)
+    path = np.array(path)
+    assert np.all(np.abs(path[:, 1]) < 0.15)  # the CoM sways between the footholds, not beyond them
+    np.testing.assert_allclose(tracker.com, [0.35, 0.0], atol=1e-3)
 
 
 def test_zmp_knots_hold_the_stance_foot_and_end_between_the_feet():

@@ -82,7 +82,7 @@ class PreviewController:
         return self.x[0].copy()
 
 
-class DCMPlanTracker:
+class DCMPlanTracker(PreviewController):
     """A drop-in for :class:`PreviewController` whose reference is the ZMP plan's own (bounded) DCM,
     ξ(t) = ω ∫ e^{−ω(s−t)} z(s) ds over the preview (the last sample held beyond it), and the CoM follows it,
     ċ = ω (ξ − c): the reference's ZMP is then exactly the planned one (on a point contact nothing else is possible)."""
@@ -90,22 +90,12 @@ class DCMPlanTracker:
     def __init__(self, dt: float, com_height: float, preview_time: float = 1.6):
         self.dt, self.com_height = float(dt), float(com_height)
         self.horizon = int(round(preview_time / dt))
+        self.A, self.B, self.C = cart_table(dt, com_height)
         self.w = np.sqrt(GRAVITY / com_height)
         j = np.arange(self.horizon)
         self.weights = np.exp(-self.w * dt * j) - np.exp(-self.w * dt * (j + 1))
         self.weights[-1] += np.exp(-self.w * dt * self.horizon)
         self.x = np.zeros((3, 2))
-
-    def reset(self, com_xy, velocity=(0.0, 0.0), acceleration=(0.0, 0.0)) -> None:
-        self.x = np.array([com_xy, velocity, acceleration], float)
-
-    @property
-    def com(self) -> np.ndarray:
-        return self.x[0].copy()
-
-    @property
-    def zmp(self) -> np.ndarray:
-        return self.x[0] - self.com_height / GRAVITY * self.x[2]
 
     def advance(self, reference: np.ndarray) -> np.ndarray:
         ref = reference[: self.horizon]
