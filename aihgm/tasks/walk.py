@@ -88,16 +88,19 @@ class WalkRun:
     def step(self) -> None:
         """One physics step (2 ms); the walker ticks every ``ticks`` steps."""
         sim, k = self.sim, self.k
-        prop = sim.sense()
         if k % self.ticks == 0:
+            prop = sim.sense()
             if self.reacher is not None:
                 self._arms(prop)
             self.cmd = self.walker.update(prop)
             st, w = self.walker.state, self.walker
             com = sim.data.subtree_com[sim._pelvis]
             self.trace.append((sim.time, *com[:2], *st.com[:2], *w.c, *prop.q[self._hip], *self.cmd.q[self._hip]))
+            q, dq = prop.q, prop.dq
+        else:  # between ticks the joint loop reads only the encoders (the same noise draws as ``sense``)
+            q, dq = sim.sense_joints()
         elapsed = (k % self.ticks + 1) * sim.dt
-        sim.step(self.cmd.torque(prop.q, prop.dq, elapsed, sim.effort))
+        sim.step(self.cmd.torque(q, dq, elapsed, sim.effort))
         self.k += 1
 
     def _arms(self, prop) -> None:
