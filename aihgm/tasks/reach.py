@@ -43,7 +43,7 @@ def parse_point(text: str | None, name: str) -> np.ndarray | None:
     return point
 
 
-def _pelvis_frame(sim: Simulator, point: np.ndarray) -> np.ndarray:
+def true_pelvis_frame(sim: Simulator, point: np.ndarray) -> np.ndarray:
     """Ground truth, for the summary's measurements only."""
     pelvis = sim.model.body("pelvis").id
     return sim.data.xmat[pelvis].reshape(3, 3).T @ (point - sim.data.xpos[pelvis])
@@ -95,7 +95,7 @@ def run(seed: int = 0, duration: float | None = None, perturbations=(), out_dir=
                     reacher.start(joint_level.q_hat[arm_index], targets, REACH_TIME_S, torso, now=sim.time)
                 q_set[arm_index] = reacher.update(sim.time, torso)
                 times.append(sim.time - SETTLE_S)
-                hands.append(np.concatenate([_pelvis_frame(sim, sim.data.site(f"{s}_hand").xpos) for s in SIDES]))
+                hands.append(np.concatenate([true_pelvis_frame(sim, sim.data.site(f"{s}_hand").xpos) for s in SIDES]))
                 joints_log.append(sim.joint_positions()[arm_index])
         sim.step(joint_level.step(q_measured, dq_measured, q_set, feedforward))
         if not episode.after_step():

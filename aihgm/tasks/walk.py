@@ -19,7 +19,7 @@ from aihgm.components.locomotion import WalkingController, WalkParams
 from aihgm.components.reaching import ArmReacher
 from aihgm.sim.simulator import Simulator
 from aihgm.tasks.episode import Episode
-from aihgm.tasks.reach import parse_point
+from aihgm.tasks.reach import parse_point, true_pelvis_frame
 from aihgm.worlds import build_world
 
 HAND_REACH_TIME = 2.0  # s for the arms to bring the hands to their targets while walking
@@ -113,9 +113,8 @@ class WalkRun:
 
     def hand_errors(self) -> dict[str, float]:
         """Ground truth palm distance from each target, in the pelvis frame (for the summary only)."""
-        pelvis = self.sim.model.body("pelvis").id
-        R, p = self.sim.data.xmat[pelvis].reshape(3, 3), self.sim.data.xpos[pelvis]
-        return {side: round(float(np.linalg.norm(R.T @ (self.sim.data.site(f"{side}_hand").xpos - p) - target)), 4)
+        sim = self.sim
+        return {side: round(float(np.linalg.norm(true_pelvis_frame(sim, sim.data.site(f"{side}_hand").xpos) - target)), 4)
                 for side, target in self.hands.items()}
 
 
