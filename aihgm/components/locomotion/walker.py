@@ -102,6 +102,19 @@ class WalkParams:
     slope_lean_filter: float = 0.15  # the lean's low-pass weight per tick (no step change at a touchdown)
     land_compliance_time: float = 0.0  # s after a touchdown with the landed ankle soft, adopting the ground's attitude
     land_ankle_gain: float = 0.15  # ankle pitch/roll stiffness scale during that time
+    # sole admittance (foot damping, after Kajita et al. 2010): a loaded foot whose F/T centre of pressure leaves a
+    # band of ``sole_admittance_band`` m about its planned one (it rocks on a sole edge: a toe on a ramp, a heel on
+    # the floor) turns its commanded sole toward the measured moment, δ̇ = F_z·(p − clip(p, p_d ± band)) / D with
+    # D = ``sole_admittance`` N·m·s/rad (0: off), so the sole comes to rest flat on whatever it stands on; inside the
+    # band (the balance torques of flat walking) nothing changes; the tilt decays by ``sole_admittance_release``
+    # per tick while the foot is unloaded (the swing lands level as planned)
+    sole_admittance: float = 0.0
+    sole_admittance_band: float = 0.05  # m
+    sole_admittance_max: float = 0.15  # rad, per axis
+    sole_admittance_load: float = 150.0  # N, below it the foot is unloaded
+    sole_admittance_release: float = 0.8
+    sole_admittance_plan: bool = False  # the planner takes a stance sole's admitted attitude as its ground plane (the
+    # next foothold's height and attitude); the swing carries it, the landed sole starts from its planned attitude
     touchdown_depth: float = 0.0  # m below the foothold that the swing foot aims at by its landing
     late_touchdown_wait: float = 0.0  # s a landing may be delayed while the swing foot feels no ground (0: off;
     # 0.2 s helped single recovery steps land but cost 6/10 partial-autonomy runs)
@@ -181,6 +194,20 @@ def tilt_matrix(normal) -> np.ndarray:
     if s < 1e-9:
         return np.eye(3)
     return pin.exp3(axis / s * np.arctan2(s, n[2]))
+
+
+SOLE_CENTRE_X, SOLE_DEPTH = 0.0189, 0.092  # m, the sole centre frame ahead of / below the ankle's F/T frame
+SOLE_MIN, SOLE_MAX = np.array([-0.109, -0.08]), np.array([0.161, 0.08])  # m, the sole's heel / toe and side edges
+
+
+def sole_cop(force, torque) -> np.ndarray:
+    """Centre of pressure (x, y) relative to the sole centre, in the foot frame, from the ankle F/T reading.
+
+    The sensor sits ``SOLE_DEPTH`` above the sole, so with the contact wrench (f, τ) at the ankle and the ground force
+    acting at (p_x, p_y, −d): τ_x = p_y f_z + d f_y, τ_y = −d f_x − p_x f_z.
+    """
+    f, t = np.asarray(force, float), np.asarray(torque, float)
+    return np.array([(-SOLE_DEPTH * f[0] - t[1]) / f[2] - SOLE_CENTRE_X, (t[0] - SOLE_DEPTH * f[1]) / f[2]])
 
 
 class WalkingController:
@@ -281,6 +308,7 @@ class WalkingController:
         self.ground = float(np.mean([self.feet[s][2] for s in SIDES]))
         self.normal = {s: np.array([0.0, 0.0, 1.0]) for s in SIDES}  # ground normal under each planted foot
         self.landed = {s: -1.0 for s in SIDES}  # time of each foot's last touchdown
+        self.sole_tilt = {s: np.zeros(2) for s in SIDES}  # the sole admittance's (roll, pitch) of each commanded sole
         self.pelvis_height = st.pelvis[2] - self.ground - self.p.pelvis_drop
         self.com_height = st.com[2] - self.ground - self.p.pelvis_drop
         if self.stump and self.p.amputee_dcm_plan:
@@ -354,7 +382,7 @@ class WalkingController:
         p, tm, lim = self.p, self.p.timing, self.p.limits
         self._planned_target = self.target.copy()
         feet = {s: self.feet[s].copy() for s in SIDES}
-        normals = {s: self.normal[s].copy() for s in SIDES}
+        normals = {s: self._ground_normal(s) for s in SIDES}
         stance_side = other(first_swing)
         steps, t = [], t_first_lift
         if first is not None:
@@ -430,6 +458,15 @@ class WalkingController:
         pos, R = self.state.soles[side]
         return np.array([pos[0], pos[1], pos[2], np.arctan2(R[1, 0], R[0, 0])])
 
+    def _ground_normal(self, side: str) -> np.ndarray:
+        """The ground normal that planning assumes under a foot: its adopted one, or with ``sole_admittance_plan`` the
+        normal of its commanded sole (the adopted ground turned by the sole admittance)."""
+        if not (self.p.sole_admittance and self.p.sole_admittance_plan) or side in self.stump:
+            return self.normal[side].copy()
+        r, q = self.sole_tilt[side]
+        R = tilt_matrix(self.normal[side]) @ yaw_matrix(self.feet[side][3]) @ rpy_matrix(r, q, 0.0)
+        return R[:, 2].copy()
+
     def _measured_normal(self, side: str) -> np.ndarray:
         n = np.array(self.state.soles[side][1][:, 2], float)
         if not self.p.adopt_terrain or side in self.stump:
@@ -446,6 +483,11 @@ class WalkingController:
                 self.normal[s] = self._measured_normal(s)
         else:
             self.feet[step.side] = step.end.copy()
+        if self.p.sole_admittance and self.p.sole_admittance_plan and step.normal_end is not None and \
+                step.side in self.foot_sides:  # the landed sole stays at the attitude it swung to
+            Y = yaw_matrix(self.feet[step.side][3])
+            R = (tilt_matrix(self.normal[step.side]) @ Y).T @ tilt_matrix(step.normal_end) @ Y
+            self.sole_tilt[step.side] = pin.rpy.matrixToRpy(R)[:2]
         self.steps_taken += 1
         self.steps.pop(0)
         self.quick_left = max(0, self.quick_left - 1)
@@ -485,7 +527,7 @@ class WalkingController:
         local[1] = sgn * np.clip(sgn * local[1], p.reach_width_min, p.reach_width_max)
         end = step.end.copy()
         end[:2] = f[:2] + rot(f[3]) @ local
-        n = self.normal[stance]  # on a slope the re-aimed foothold's height is on the stance foot's ground plane
+        n = self._ground_normal(stance)  # on a slope the re-aimed foothold's height is on the stance foot's plane
         if n[2] < 1.0:
             end[2] = f[2] - (n[0] * (end[0] - f[0]) + n[1] * (end[1] - f[1])) / n[2]
         self.last_recovery = dict(t=t, side=step.side, T=T, err=(xi - xi_ref).round(3), nominal=step.end[:2].round(3),
@@ -640,6 +682,16 @@ class WalkingController:
         if self.mode == "stand" and self._wants_to_walk() and len(self._stump_down) == len(self.stump):
             self._begin_walking()
         self.lean += p.slope_lean_filter * (self._slope_lean() - self.lean)
+        if p.sole_admittance:
+            self._sole_admittance(prop, st, swinging)
+            if p.sole_admittance_plan and swinging is not None and swinging.side in self.foot_sides and \
+                    swinging is not self._blocked and st.contact.get(other(swinging.side)) and \
+                    self.time < swinging.t_lift + 0.6 * (swinging.t_land - swinging.t_lift):
+                # until its descent the swing's foothold follows the stance sole's plane as that sole conforms
+                stance = other(swinging.side)
+                n, f = self._ground_normal(stance), self.feet[stance]
+                swinging.end[2] = f[2] - (n[0] * (swinging.end[0] - f[0]) + n[1] * (swinging.end[1] - f[1])) / n[2]
+                swinging.normal_end = n
         captured = self.stump and p.amputee_capture and self.mode == "walk" and self.steps and \
             self.steps[0].side in self.foot_sides  # the foot's step off the stump: placed by the capture alone
         if captured and self.steps[0].t_lift <= self.time:
@@ -707,7 +759,10 @@ class WalkingController:
                     self.feet[s][2] = m[2]
                     self.normal[s] = self._measured_normal(s)
                 normal = self.normal[s]
-            soles[s] = (pose[:3], tilt_matrix(normal) @ yaw_matrix(pose[3]))
+            R_sole = tilt_matrix(normal) @ yaw_matrix(pose[3])
+            if p.sole_admittance and s in self.foot_sides:
+                R_sole = R_sole @ rpy_matrix(self.sole_tilt[s][0], self.sole_tilt[s][1], 0.0)
+            soles[s] = (pose[:3], R_sole)
             yaws.append(pose[3])
         yaw = float(yaws[0] + wrap(yaws[1] - yaws[0]) / 2) if len(yaws) == 2 else float(yaws[0])
         ground = float(np.mean([self.feet[s][2] for s in SIDES]))
@@ -774,6 +829,53 @@ class WalkingController:
         forward = rot(self._mean_yaw())[:, 0]
         gain = p.slope_lean if np.dot(g, forward) >= 0 else p.slope_lean_down
         return gain * g
+
+    def _planned_cops(self, swing) -> dict:
+        """Each loaded foot's planned centre of pressure (world x, y), as the feedforward splits the preview's ZMP."""
+        z = self.pc.zmp
+        if swing is not None:
+            return {other(swing.side): z}
+        a, b = self.feet["left"][:2], self.feet["right"][:2]
+        e = b - a
+        s = float(np.clip(np.dot(z - a, e) / max(np.dot(e, e), 1e-9), 0.0, 1.0))
+        off = z - (a + s * e)
+        return {"left": a + off, "right": b + off}
+
+    def _sole_admittance(self, prop, st, swing) -> None:
+        """Turn each loaded sole toward the ground it rocks on (``sole_admittance``); unloaded soles return level.
+
+        With p the measured and p_d the planned centre of pressure in the sole frame, the moment beyond the band,
+        M = F_z (p − clip(p, p_d − b, p_d + b)), is what the ground cannot take on a flat sole: the sole's pitch turns
+        its toe up (roll: that side up) at M / D rad/s.
+        """
+        p = self.p
+        planned = self._planned_cops(swing)
+        for s in self.foot_sides:
+            load = st.load.get(s, 0.0)
+            if p.sole_admittance_plan and swing is not None and swing.side == s and not st.contact.get(s):
+                self.sole_tilt[s][:] = 0.0  # the swing carries the attitude from its planned start to its landing
+                continue
+            if not st.contact.get(s) or load < p.sole_admittance_load or s not in prop.foot_force:
+                self.sole_tilt[s] *= p.sole_admittance_release
+                continue
+            cop = sole_cop(prop.foot_force[s], prop.foot_torque[s])
+            if p.sole_admittance_band > 0:
+                want = rot(self.feet[s][3]).T @ (planned.get(s, self.feet[s][:2]) - self.feet[s][:2])
+                lo, hi = want - p.sole_admittance_band, want + p.sole_admittance_band
+            else:  # (< 0) a fixed band: the sole's edges less |band|
+                lo, hi = SOLE_MIN - p.sole_admittance_band, SOLE_MAX + p.sole_admittance_band
+            excess = cop - np.clip(cop, lo, hi)
+            rate = load * excess / p.sole_admittance  # (about x: the +y side up; about y: the toe up is −pitch)
+            tilt = self.sole_tilt[s] + p.period * np.array([rate[1], -rate[0]])
+            # a loaded sole's tilt only grows: a CoP behind on a sole resting on a ramp says the body is behind, not
+            # that the ground is level (the tilt shrinks as the measured attitude does, below, or once unloaded)
+            tilt = np.where(np.abs(tilt) < np.abs(self.sole_tilt[s]), self.sole_tilt[s], tilt)
+            # the sole yields only as far as the ground has turned it (its measured roll and pitch against the
+            # planned ground): a heel strike or a toe-off on level ground reads an edge CoP but turns nothing
+            R = (tilt_matrix(self.normal[s]) @ yaw_matrix(self.feet[s][3])).T @ st.soles[s][1]
+            measured = pin.rpy.matrixToRpy(R)[:2]
+            tilt = np.clip(tilt, np.minimum(measured, 0.0), np.maximum(measured, 0.0))
+            self.sole_tilt[s] = np.clip(tilt, -p.sole_admittance_max, p.sole_admittance_max)
 
     def _swing_inertia(self, swing: gait.Step, t: float) -> np.ndarray:
         """Torques M_ll q̈ on the swing leg's joints for the planned sole acceleration (pelvis taken as unaccelerated):
