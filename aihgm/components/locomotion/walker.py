@@ -113,6 +113,8 @@ class WalkParams:
     sole_admittance_max: float = 0.15  # rad, per axis
     sole_admittance_load: float = 150.0  # N, below it the foot is unloaded
     sole_admittance_release: float = 0.8
+    sole_admittance_hold: bool = True
+    sole_admittance_deadband: float = 0.0  # rad: a measured sole tilt below it counts as level
     sole_admittance_plan: bool = False  # the planner takes a stance sole's admitted attitude as its ground plane (the
     # next foothold's height and attitude); the swing carries it, the landed sole starts from its planned attitude
     touchdown_depth: float = 0.0  # m below the foothold that the swing foot aims at by its landing
@@ -861,6 +863,8 @@ class WalkingController:
             cop = sole_cop(prop.foot_force[s], prop.foot_torque[s])
             if p.sole_admittance_band > 0:
                 want = rot(self.feet[s][3]).T @ (planned.get(s, self.feet[s][:2]) - self.feet[s][:2])
+                want = np.clip(want, SOLE_MIN + p.sole_admittance_band, SOLE_MAX - p.sole_admittance_band)  # (the
+                # plan's ZMP may lie off this sole: after a reset, or in double support; the sole gives only its area)
                 lo, hi = want - p.sole_admittance_band, want + p.sole_admittance_band
             else:  # (< 0) a fixed band: the sole's edges less |band|
                 lo, hi = SOLE_MIN - p.sole_admittance_band, SOLE_MAX + p.sole_admittance_band
@@ -869,11 +873,13 @@ class WalkingController:
             tilt = self.sole_tilt[s] + p.period * np.array([rate[1], -rate[0]])
             # a loaded sole's tilt only grows: a CoP behind on a sole resting on a ramp says the body is behind, not
             # that the ground is level (the tilt shrinks as the measured attitude does, below, or once unloaded)
-            tilt = np.where(np.abs(tilt) < np.abs(self.sole_tilt[s]), self.sole_tilt[s], tilt)
+            if p.sole_admittance_hold:
+                tilt = np.where(np.abs(tilt) < np.abs(self.sole_tilt[s]), self.sole_tilt[s], tilt)
             # the sole yields only as far as the ground has turned it (its measured roll and pitch against the
             # planned ground): a heel strike or a toe-off on level ground reads an edge CoP but turns nothing
             R = (tilt_matrix(self.normal[s]) @ yaw_matrix(self.feet[s][3])).T @ st.soles[s][1]
             measured = pin.rpy.matrixToRpy(R)[:2]
+            measured[np.abs(measured) < p.sole_admittance_deadband] = 0.0  # (level ground reads 0.5–1°)
             tilt = np.clip(tilt, np.minimum(measured, 0.0), np.maximum(measured, 0.0))
             self.sole_tilt[s] = np.clip(tilt, -p.sole_admittance_max, p.sole_admittance_max)
 
