@@ -99,6 +99,7 @@ class WalkParams:
     slope_lean: float = 0.0
     slope_lean_down: float = 0.0
     slope_max: float = 0.14  # rise/run (8°)
+    slope_max_forward: float | None = None  # m, the step length limit from a stance sole on a planned slope (None: off)
     slope_lean_filter: float = 0.15  # the lean's low-pass weight per tick (no step change at a touchdown)
     land_compliance_time: float = 0.0  # s after a touchdown with the landed ankle soft, adopting the ground's attitude
     land_ankle_gain: float = 0.15  # ankle pitch/roll stiffness scale during that time
@@ -114,6 +115,8 @@ class WalkParams:
     sole_admittance_load: float = 150.0  # N, below it the foot is unloaded
     sole_admittance_release: float = 0.8
     sole_admittance_hold: bool = True
+    sole_admittance_agree: float = 0.0  # rad: (> 0) the planner believes a sole's plane only if the other sole's
+    # normal agrees within it (then their mean), else the adopted ground
     sole_admittance_deadband: float = 0.0  # rad: a measured sole tilt below it counts as level
     sole_admittance_plan: bool = False  # the planner takes a stance sole's admitted attitude as its ground plane (the
     # next foothold's height and attitude); the swing carries it, the landed sole starts from its planned attitude
@@ -400,6 +403,8 @@ class WalkingController:
             lim_k = lim if not (quick > 0 and p.recover_max_turn) else \
                 replace(lim, max_turn_out=min(lim.max_turn_out, p.recover_max_turn[0]),
                         max_turn_in=min(lim.max_turn_in, p.recover_max_turn[1]))
+            if p.slope_max_forward is not None and normals[stance_side][2] < np.cos(p.sole_admittance_deadband):
+                lim_k = replace(lim_k, max_forward=min(lim_k.max_forward, p.slope_max_forward))  # shorter on a slope
             nxt, arrived = next_footstep(self._foothold_of(feet, stance_side), self.target, self.heading, lim_k)
             swing = nxt.side
             start = feet[swing].copy()
@@ -463,11 +468,22 @@ class WalkingController:
     def _ground_normal(self, side: str) -> np.ndarray:
         """The ground normal that planning assumes under a foot: its adopted one, or with ``sole_admittance_plan`` the
         normal of its commanded sole (the adopted ground turned by the sole admittance)."""
-        if not (self.p.sole_admittance and self.p.sole_admittance_plan) or side in self.stump:
+        p = self.p
+        if not (p.sole_admittance and p.sole_admittance_plan) or side in self.stump:
             return self.normal[side].copy()
-        r, q = self.sole_tilt[side]
-        R = tilt_matrix(self.normal[side]) @ yaw_matrix(self.feet[side][3]) @ rpy_matrix(r, q, 0.0)
-        return R[:, 2].copy()
+
+        def sole_normal(s):
+            r, q = self.sole_tilt[s]
+            return (tilt_matrix(self.normal[s]) @ yaw_matrix(self.feet[s][3]) @ rpy_matrix(r, q, 0.0))[:, 2]
+
+        n = sole_normal(side)
+        if p.sole_admittance_agree > 0 and other(side) in self.foot_sides:
+            m = sole_normal(other(side))  # a plane is believed only where both soles lie in it (not at a crest or
+            # at the foot of a ramp, where the soles straddle two planes)
+            if np.arccos(np.clip(np.dot(n, m), -1.0, 1.0)) > p.sole_admittance_agree:
+                return self.normal[side].copy()
+            n = (n + m) / np.linalg.norm(n + m)
+        return n.copy()
 
     def _measured_normal(self, side: str) -> np.ndarray:
         n = np.array(self.state.soles[side][1][:, 2], float)
