@@ -115,6 +115,9 @@ class WalkParams:
     sole_admittance_load: float = 150.0  # N, below it the foot is unloaded
     sole_admittance_release: float = 0.8
     sole_admittance_hold: bool = True
+    sole_follow: float = 0.0  # (> 0) a loaded sole whose CoP lies ``sole_follow_margin`` inside its edges turns toward
+    # its measured tilt (beyond the deadband) by this fraction per tick: it rests flat on a plane that is not level
+    sole_follow_margin: float = 0.03  # m
     sole_admittance_agree: float = 0.0  # rad: (> 0) the planner believes a sole's plane only if the other sole's
     # normal agrees within it (then their mean), else the adopted ground
     sole_admittance_deadband: float = 0.0  # rad: a measured sole tilt below it counts as level
@@ -897,6 +900,9 @@ class WalkingController:
             measured = pin.rpy.matrixToRpy(R)[:2]
             measured[np.abs(measured) < p.sole_admittance_deadband] = 0.0  # (level ground reads 0.5–1°)
             tilt = np.clip(tilt, np.minimum(measured, 0.0), np.maximum(measured, 0.0))
+            inside = np.all(np.abs(cop - np.clip(cop, SOLE_MIN + p.sole_follow_margin, SOLE_MAX - p.sole_follow_margin)) == 0)
+            if p.sole_follow and inside:  # a loaded sole resting flat (its CoP off the edges) lies on its ground
+                tilt = tilt + p.sole_follow * (measured - tilt)
             self.sole_tilt[s] = np.clip(tilt, -p.sole_admittance_max, p.sole_admittance_max)
 
     def _swing_inertia(self, swing: gait.Step, t: float) -> np.ndarray:
