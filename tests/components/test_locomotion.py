@@ -463,3 +463,55 @@ def test_a_recovery_step_on_a_slope_lands_on_the_stance_foot_ground_plane():
     assert new[2] == pytest.approx(f[2] + np.tan(th) * (new[0] - f[0]))
     assert new[0] < f[0]  # stepped back, down the slope: below the stance foot
     assert new[2] < f[2]
+
+
+def test_sole_cop_inverts_the_ankle_wrench_of_a_ground_force():
+    """A ground force f at (p_x, p_y) on the sole, ``SOLE_DEPTH`` below the ankle F/T frame, reads τ = r × f there."""
+    from aihgm.components.locomotion.walker import SOLE_CENTRE_X, SOLE_DEPTH, sole_cop
+
+    f = np.array([40.0, -25.0, 900.0])
+    for px, py in ((0.15, 0.05), (-0.08, -0.06)):
+        torque = np.cross([px, py, -SOLE_DEPTH], f)
+        assert sole_cop(f, torque) == pytest.approx([px - SOLE_CENTRE_X, py])
+        assert sole_cop(-f, -torque) == pytest.approx([px - SOLE_CENTRE_X, py])  # either sign convention
+
+
+def test_sole_admittance_turns_a_sole_onto_a_ramp_but_not_on_level_ground():
+    """A loaded sole whose CoP sits at its toe turns its toe up, but only as far as its measured tilt: a sole on a
+    5° ramp (measured toe-up) conforms, one on level ground (a toe-off) stays level; resting flat (CoP inside the
+    sole) it follows its measured tilt with ``sole_follow``."""
+    from dataclasses import replace
+    from types import SimpleNamespace
+
+    from aihgm.components.locomotion.walker import SOLE_CENTRE_X, SOLE_DEPTH
+    from aihgm.components.locomotion.leg_ik import rpy_matrix
+
+    w, step, _ = _walker_in_single_support()
+    stance = other_side(step.side)
+    th = np.deg2rad(5.0)
+
+    def tick(pitch, cop_x, params):
+        w.p = params
+        f = np.array([0.0, 0.0, -1000.0])
+        torque = np.cross([cop_x + SOLE_CENTRE_X, 0.0, -SOLE_DEPTH], f)
+        R = yaw_matrix(w.feet[stance][3]) @ rpy_matrix(0.0, pitch, 0.0)
+        st = SimpleNamespace(contact={stance: True, step.side: False}, load={stance: 1000.0, step.side: 0.0},
+                             soles={stance: (w.feet[stance][:3], R), step.side: (w.feet[step.side][:3], np.eye(3))})
+        prop = SimpleNamespace(foot_force={s: f for s in SIDES}, foot_torque={s: torque for s in SIDES})
+        w._sole_admittance(prop, st, step)
+        return w.sole_tilt[stance].copy()
+
+    on = replace(w.p, sole_follow=0.0)
+    for _ in range(10):  # toe on the ramp: the sole turns toe-up (negative pitch), no further than the ramp
+        tilt = tick(-th, 0.15, on)
+    assert -th - 1e-9 <= tilt[1] < -0.5 * th and tilt[0] == 0.0
+    w.sole_tilt[stance][:] = 0.0
+    for _ in range(10):  # toe-off on level ground (the sole measured toe-down): nothing turns
+        tilt = tick(0.1, 0.15, on)
+    assert np.allclose(tilt, 0.0)
+    for _ in range(10):  # level within the deadband, CoP inside: nothing either, even following
+        tilt = tick(-0.02, 0.0, replace(on, sole_follow=0.8))
+    assert np.allclose(tilt, 0.0)
+    for _ in range(10):  # resting flat on a ramp (CoP inside the sole): follows its measured tilt
+        tilt = tick(-th, 0.0, replace(on, sole_follow=0.8))
+    assert tilt[1] == pytest.approx(-th, abs=1e-4)

@@ -99,30 +99,29 @@ class WalkParams:
     slope_lean: float = 0.0
     slope_lean_down: float = 0.0
     slope_max: float = 0.14  # rise/run (8°)
-    slope_max_forward: float | None = None  # m, the step length limit from a stance sole on a planned slope (None: off)
+    slope_max_forward: float | None = 0.15  # m, the step length limit from a stance sole on a planned slope, tilted
+    # beyond ``sole_admittance_deadband`` (None: as on level ground; 0.30 m steps: incline 7/20, 0.12 or 0.20 fell more)
     slope_lean_filter: float = 0.15  # the lean's low-pass weight per tick (no step change at a touchdown)
     land_compliance_time: float = 0.0  # s after a touchdown with the landed ankle soft, adopting the ground's attitude
     land_ankle_gain: float = 0.15  # ankle pitch/roll stiffness scale during that time
-    # sole admittance (foot damping, after Kajita et al. 2010): a loaded foot whose F/T centre of pressure leaves a
-    # band of ``sole_admittance_band`` m about its planned one (it rocks on a sole edge: a toe on a ramp, a heel on
-    # the floor) turns its commanded sole toward the measured moment, δ̇ = F_z·(p − clip(p, p_d ± band)) / D with
-    # D = ``sole_admittance`` N·m·s/rad (0: off), so the sole comes to rest flat on whatever it stands on; inside the
-    # band (the balance torques of flat walking) nothing changes; the tilt decays by ``sole_admittance_release``
-    # per tick while the foot is unloaded (the swing lands level as planned)
-    sole_admittance: float = 0.0
-    sole_admittance_band: float = 0.05  # m
+    # sole admittance (foot damping after Kajita et al. 2010, :meth:`_sole_admittance`): a loaded sole's commanded
+    # tilt δ turns at δ̇ = F_z (p − clip(p, p_d ± band)) / D toward the measured moment (p, p_d: measured and planned
+    # CoP, D = ``sole_admittance`` N·m·s/rad; 0: off), only growing, and never beyond the sole's measured tilt (level
+    # inside ``sole_admittance_deadband``), so a toe landing on a ramp conforms while a heel strike or a toe-off on
+    # level ground turns nothing; resting flat (CoP ``sole_follow_margin`` inside its edges) it moves toward its
+    # measured tilt by ``sole_follow`` per tick (a foot straddling the ramp's foot, toe on the ramp); unloaded, the
+    # tilt decays by ``sole_admittance_release`` per tick (measured counts: ``walk_notes.md``)
+    sole_admittance: float = 30.0
+    sole_admittance_band: float = 0.02  # m
+    sole_admittance_deadband: float = 0.025  # rad (a stance sole on level ground reads 0.5–1°)
     sole_admittance_max: float = 0.15  # rad, per axis
     sole_admittance_load: float = 150.0  # N, below it the foot is unloaded
     sole_admittance_release: float = 0.8
-    sole_admittance_hold: bool = True
-    sole_follow: float = 0.0  # (> 0) a loaded sole whose CoP lies ``sole_follow_margin`` inside its edges turns toward
-    # its measured tilt (beyond the deadband) by this fraction per tick: it rests flat on a plane that is not level
+    sole_follow: float = 0.8
     sole_follow_margin: float = 0.03  # m
-    sole_admittance_agree: float = 0.0  # rad: (> 0) the planner believes a sole's plane only if the other sole's
-    # normal agrees within it (then their mean), else the adopted ground
-    sole_admittance_deadband: float = 0.0  # rad: a measured sole tilt below it counts as level
-    sole_admittance_plan: bool = False  # the planner takes a stance sole's admitted attitude as its ground plane (the
-    # next foothold's height and attitude); the swing carries it, the landed sole starts from its planned attitude
+    # the planner takes a stance sole's commanded attitude as its ground plane: the next foothold's height and
+    # attitude, followed by the swing until its descent; the landed sole starts at the attitude it swung to (off: 0/20)
+    sole_admittance_plan: bool = True
     touchdown_depth: float = 0.0  # m below the foothold that the swing foot aims at by its landing
     late_touchdown_wait: float = 0.0  # s a landing may be delayed while the swing foot feels no ground (0: off;
     # 0.2 s helped single recovery steps land but cost 6/10 partial-autonomy runs)
@@ -474,19 +473,8 @@ class WalkingController:
         p = self.p
         if not (p.sole_admittance and p.sole_admittance_plan) or side in self.stump:
             return self.normal[side].copy()
-
-        def sole_normal(s):
-            r, q = self.sole_tilt[s]
-            return (tilt_matrix(self.normal[s]) @ yaw_matrix(self.feet[s][3]) @ rpy_matrix(r, q, 0.0))[:, 2]
-
-        n = sole_normal(side)
-        if p.sole_admittance_agree > 0 and other(side) in self.foot_sides:
-            m = sole_normal(other(side))  # a plane is believed only where both soles lie in it (not at a crest or
-            # at the foot of a ramp, where the soles straddle two planes)
-            if np.arccos(np.clip(np.dot(n, m), -1.0, 1.0)) > p.sole_admittance_agree:
-                return self.normal[side].copy()
-            n = (n + m) / np.linalg.norm(n + m)
-        return n.copy()
+        r, q = self.sole_tilt[side]
+        return (tilt_matrix(self.normal[side]) @ yaw_matrix(self.feet[side][3]) @ rpy_matrix(r, q, 0.0))[:, 2].copy()
 
     def _measured_normal(self, side: str) -> np.ndarray:
         n = np.array(self.state.soles[side][1][:, 2], float)
@@ -863,11 +851,14 @@ class WalkingController:
         return {"left": a + off, "right": b + off}
 
     def _sole_admittance(self, prop, st, swing) -> None:
-        """Turn each loaded sole toward the ground it rocks on (``sole_admittance``); unloaded soles return level.
+        """Turn each loaded sole onto the ground it stands on (``sole_admittance``); unloaded soles return level.
 
-        With p the measured and p_d the planned centre of pressure in the sole frame, the moment beyond the band,
-        M = F_z (p − clip(p, p_d − b, p_d + b)), is what the ground cannot take on a flat sole: the sole's pitch turns
-        its toe up (roll: that side up) at M / D rad/s.
+        With p the measured and p_d the planned centre of pressure in the sole frame (p_d clipped to the sole), the
+        moment beyond the band, M = F_z (p − clip(p, p_d − b, p_d + b)), is what a sole not lying on its ground puts
+        on it: the commanded pitch turns the toe up (roll: that side up) at M / D rad/s. The tilt only grows while
+        loaded and stays between level and the measured tilt θ_m (sole attitude from the IMU and encoders against the
+        planned ground, 0 below the dead-band): δ ∈ [min(0, θ_m), max(0, θ_m)]. A sole resting flat, its CoP
+        ``sole_follow_margin`` inside the edges, moves toward θ_m by ``sole_follow`` per tick.
         """
         p = self.p
         planned = self._planned_cops(swing)
@@ -880,29 +871,25 @@ class WalkingController:
                 self.sole_tilt[s] *= p.sole_admittance_release
                 continue
             cop = sole_cop(prop.foot_force[s], prop.foot_torque[s])
-            if p.sole_admittance_band > 0:
-                want = rot(self.feet[s][3]).T @ (planned.get(s, self.feet[s][:2]) - self.feet[s][:2])
-                want = np.clip(want, SOLE_MIN + p.sole_admittance_band, SOLE_MAX - p.sole_admittance_band)  # (the
-                # plan's ZMP may lie off this sole: after a reset, or in double support; the sole gives only its area)
-                lo, hi = want - p.sole_admittance_band, want + p.sole_admittance_band
-            else:  # (< 0) a fixed band: the sole's edges less |band|
-                lo, hi = SOLE_MIN - p.sole_admittance_band, SOLE_MAX + p.sole_admittance_band
-            excess = cop - np.clip(cop, lo, hi)
+            b = p.sole_admittance_band
+            want = rot(self.feet[s][3]).T @ (planned.get(s, self.feet[s][:2]) - self.feet[s][:2])
+            want = np.clip(want, SOLE_MIN + b, SOLE_MAX - b)  # (the plan's ZMP may lie off this sole: after a
+            # reset, or in double support; the sole gives only its own area)
+            excess = cop - np.clip(cop, want - b, want + b)
             rate = load * excess / p.sole_admittance  # (about x: the +y side up; about y: the toe up is −pitch)
             tilt = self.sole_tilt[s] + p.period * np.array([rate[1], -rate[0]])
             # a loaded sole's tilt only grows: a CoP behind on a sole resting on a ramp says the body is behind, not
             # that the ground is level (the tilt shrinks as the measured attitude does, below, or once unloaded)
-            if p.sole_admittance_hold:
-                tilt = np.where(np.abs(tilt) < np.abs(self.sole_tilt[s]), self.sole_tilt[s], tilt)
+            tilt = np.where(np.abs(tilt) < np.abs(self.sole_tilt[s]), self.sole_tilt[s], tilt)
             # the sole yields only as far as the ground has turned it (its measured roll and pitch against the
             # planned ground): a heel strike or a toe-off on level ground reads an edge CoP but turns nothing
             R = (tilt_matrix(self.normal[s]) @ yaw_matrix(self.feet[s][3])).T @ st.soles[s][1]
             measured = pin.rpy.matrixToRpy(R)[:2]
             measured[np.abs(measured) < p.sole_admittance_deadband] = 0.0  # (level ground reads 0.5–1°)
             tilt = np.clip(tilt, np.minimum(measured, 0.0), np.maximum(measured, 0.0))
-            inside = np.all(np.abs(cop - np.clip(cop, SOLE_MIN + p.sole_follow_margin, SOLE_MAX - p.sole_follow_margin)) == 0)
-            if p.sole_follow and inside:  # a loaded sole resting flat (its CoP off the edges) lies on its ground
-                tilt = tilt + p.sole_follow * (measured - tilt)
+            m = p.sole_follow_margin
+            if p.sole_follow and np.all((cop > SOLE_MIN + m) & (cop < SOLE_MAX - m)):
+                tilt = tilt + p.sole_follow * (measured - tilt)  # resting flat (CoP off the edges): on its ground
             self.sole_tilt[s] = np.clip(tilt, -p.sole_admittance_max, p.sole_admittance_max)
 
     def _swing_inertia(self, swing: gait.Step, t: float) -> np.ndarray:
