@@ -696,11 +696,14 @@ class WalkingController:
             if p.sole_admittance_plan and swinging is not None and swinging.side in self.foot_sides and \
                     swinging is not self._blocked and st.contact.get(other(swinging.side)) and \
                     self.time < swinging.t_lift + 0.6 * (swinging.t_land - swinging.t_lift):
-                # until its descent the swing's foothold follows the stance sole's plane as that sole conforms
+                # until its descent the swing's foothold follows the stance sole's plane as that sole conforms (on
+                # level ground, planned and believed, the foothold stays as planned)
                 stance = other(swinging.side)
                 n, f = self._ground_normal(stance), self.feet[stance]
-                swinging.end[2] = f[2] - (n[0] * (swinging.end[0] - f[0]) + n[1] * (swinging.end[1] - f[1])) / n[2]
-                swinging.normal_end = n
+                level = np.cos(p.sole_admittance_deadband)
+                if n[2] < level or (swinging.normal_end is not None and swinging.normal_end[2] < level):
+                    swinging.end[2] = f[2] - (n[0] * (swinging.end[0] - f[0]) + n[1] * (swinging.end[1] - f[1])) / n[2]
+                    swinging.normal_end = n
         captured = self.stump and p.amputee_capture and self.mode == "walk" and self.steps and \
             self.steps[0].side in self.foot_sides  # the foot's step off the stump: placed by the capture alone
         if captured and self.steps[0].t_lift <= self.time:
