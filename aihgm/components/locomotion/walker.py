@@ -122,6 +122,7 @@ class WalkParams:
     # the planner takes a stance sole's commanded attitude as its ground plane: the next foothold's height and
     # attitude, followed by the swing until its descent; the landed sole starts at the attitude it swung to (off: 0/20)
     sole_admittance_plan: bool = True
+    sole_plan_height_tolerance: float = 0.01  # m, a swing's foothold height off the stance plane by more is re-planned
     touchdown_depth: float = 0.0  # m below the foothold that the swing foot aims at by its landing
     late_touchdown_wait: float = 0.0  # s a landing may be delayed while the swing foot feels no ground (0: off;
     # 0.2 s helped single recovery steps land but cost 6/10 partial-autonomy runs)
@@ -696,13 +697,16 @@ class WalkingController:
             if p.sole_admittance_plan and swinging is not None and swinging.side in self.foot_sides and \
                     swinging is not self._blocked and st.contact.get(other(swinging.side)) and \
                     self.time < swinging.t_lift + 0.6 * (swinging.t_land - swinging.t_lift):
-                # until its descent the swing's foothold follows the stance sole's plane as that sole conforms (on
-                # level ground, planned and believed, the foothold stays as planned)
+                # until its descent the swing's foothold follows the stance sole's plane as that sole conforms, and
+                # a foothold height chained from an older plan (made on the ramp) is corrected; mm of odometry drift on
+                # level ground leave the plan as it was
                 stance = other(swinging.side)
                 n, f = self._ground_normal(stance), self.feet[stance]
                 level = np.cos(p.sole_admittance_deadband)
-                if n[2] < level or (swinging.normal_end is not None and swinging.normal_end[2] < level):
-                    swinging.end[2] = f[2] - (n[0] * (swinging.end[0] - f[0]) + n[1] * (swinging.end[1] - f[1])) / n[2]
+                z = f[2] - (n[0] * (swinging.end[0] - f[0]) + n[1] * (swinging.end[1] - f[1])) / n[2]
+                if n[2] < level or (swinging.normal_end is not None and swinging.normal_end[2] < level) or \
+                        abs(z - swinging.end[2]) > p.sole_plan_height_tolerance:
+                    swinging.end[2] = z
                     swinging.normal_end = n
         captured = self.stump and p.amputee_capture and self.mode == "walk" and self.steps and \
             self.steps[0].side in self.foot_sides  # the foot's step off the stump: placed by the capture alone
