@@ -122,7 +122,8 @@ class WalkParams:
     # the planner takes a stance sole's commanded attitude as its ground plane: the next foothold's height and
     # attitude, followed by the swing until its descent; the landed sole starts at the attitude it swung to (off: 0/20)
     sole_admittance_plan: bool = True
-    sole_plan_height_tolerance: float = 0.01  # m, a swing's foothold height off the stance plane by more is re-planned
+    sole_plan_height_tolerance: float = 0.02  # m, a swing's foothold height off the stance plane by more is re-planned
+    # (1 cm: the odometry drift of long walks on level ground re-planned some swings, random targets 0.263 m/s)
     touchdown_depth: float = 0.0  # m below the foothold that the swing foot aims at by its landing
     late_touchdown_wait: float = 0.0  # s a landing may be delayed while the swing foot feels no ground (0: off;
     # 0.2 s helped single recovery steps land but cost 6/10 partial-autonomy runs)
