@@ -463,3 +463,17 @@ def test_a_recovery_step_on_a_slope_lands_on_the_stance_foot_ground_plane():
     assert new[2] == pytest.approx(f[2] + np.tan(th) * (new[0] - f[0]))
     assert new[0] < f[0]  # stepped back, down the slope: below the stance foot
     assert new[2] < f[2]
+
+
+def test_external_impulse_is_the_momentum_change_the_ground_reaction_does_not_explain():
+    from aihgm.components.locomotion.walker import external_impulse
+
+    m, dt = 137.0, 0.04
+    times = dt * np.arange(6)
+    # the gait's own sway: the ground reaction makes all of the momentum change, nothing comes from outside
+    force = np.stack([300.0 * np.sin(5 * times), -120.0 * np.cos(5 * times)], axis=1)
+    velocity = np.stack([0.3 - 300.0 / (5 * m) * (np.cos(5 * times) - 1), -120.0 / (5 * m) * np.sin(5 * times)], axis=1)
+    assert np.allclose(external_impulse(m, velocity, force, dt), 0.0, atol=1.5)  # trapezoid error only
+    # a push of 66.7 N·s within the window, no ground reaction to explain it
+    pushed = velocity + np.outer(times >= 0.1, [66.7 / m, 0.0])
+    assert np.allclose(external_impulse(m, pushed, force, dt), [66.7, 0.0], atol=1.5)
