@@ -84,6 +84,8 @@ class WalkParams:
     recover_impulse: float = 45.0  # N·s
     recover_impulse_window: float = 0.2  # s
     recover_impulse_hold: float = 1.0  # s
+    recover_push_wait: float = 0.0  # s: while the observed impulse still grows, first seen at most this long ago, the
+    # catch step waits (aimed mid-push it falls short of where the whole push takes the DCM; 0: off)
     # a step's forward advance (half its foot's travel along its heading) beyond ``max_forward_floor`` exceeds the step
     # before it by at most ``max_forward_growth`` (None: ``limits.max_forward`` at once): the CoM accelerates over a few
     # steps out of a start or a turn on the spot (the gait up to the floor starts at once, as it always did)
@@ -287,6 +289,8 @@ class WalkingController:
         self._momentum_log: list = []  # (ċ_xy, ground reaction F_xy) per tick, for the impulse observer
         self._impulse_time = -np.inf  # s, when the observer last saw an external impulse
         self.external_impulse = np.zeros(2)  # N·s, the observer's last estimate
+        self._impulse_grew = False
+        self._impulse_first = -np.inf  # s, when the observer first saw the current impulse
 
     # -- commands from above ---------------------------------------------------------------------------------
     def set_target(self, x: float, y: float, heading: float | None = None) -> None:
@@ -714,7 +718,7 @@ class WalkingController:
             fresh = p.recover_blank and any(0 < self._contact_age[f] <= p.recover_blank for f in self.foot_sides)
             again = p.recover_again_time is not None and self.steps[0] is self._reaimed and \
                 self.steps[0].t_land - self.time < p.recover_again_time  # re-aimed already, landing soon
-            if size > threshold and not fresh:
+            if size > threshold and not fresh and not self._push_growing():
                 if not again:  # (a swing re-aimed already and landing soon counts as too late, as in ``_recover``)
                     self._recover(st, w, reset=p.recover_reset_always or not self.recovering)
                 self.recovering = True
@@ -742,6 +746,13 @@ class WalkingController:
         self.c = self.pc.com
         return self._command(prop, self.state)
 
+    def _push_growing(self) -> bool:
+        """A push is still under way (``recover_push_wait``): the observed impulse grew this tick, first seen at most
+        ``recover_push_wait`` s ago; the step is re-aimed once it is over, on the DCM that the whole push left."""
+        p = self.p
+        return bool(p.recover_push_wait and self._impulse_grew and
+                    self.time - self._impulse_first <= p.recover_push_wait + 1e-9)
+
     def _observe_impulse(self, prop, st) -> None:
         """The external-impulse observer (``recover_threshold_quiet``, ``recover_threshold_push``): the ground reaction
         is the feet's F/T rotated to the world by the soles' attitude (the sensor reads the foot's force on the
@@ -759,8 +770,13 @@ class WalkingController:
             log.pop(0)
         if len(log) < n + 1:
             return
+        before = np.hypot(*self.external_impulse)
         self.external_impulse = external_impulse(self.kin.mass, [v for v, _ in log], [f for _, f in log], p.period)
-        if np.hypot(*self.external_impulse) > p.recover_impulse:
+        size = np.hypot(*self.external_impulse)
+        self._impulse_grew = size > p.recover_impulse and size > before
+        if size > p.recover_impulse:
+            if self.time - self._impulse_time > p.recover_impulse_window:
+                self._impulse_first = self.time
             self._impulse_time = self.time
 
     # -- set points ------------------------------------------------------------------------------------------
