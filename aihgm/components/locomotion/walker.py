@@ -75,22 +75,12 @@ class WalkParams:
     # external-impulse observer: the horizontal momentum change less the measured ground reaction's impulse over the
     # last ``recover_impulse_window`` s, J = m (ċ(t) − ċ(t − W)) − ∫ Σ_feet R_sole f_sole dt (trapezoid over the ticks),
     # is what pushed the robot from outside (walking: ≤ 41 N·s at 0.30 m steps, p99 19; a 66.7 N·s push reads 70–110).
-    # While none above ``recover_impulse`` was seen for ``recover_impulse_hold`` s the trigger uses the looser
-    # ``recover_threshold_quiet`` (None: always ``recover_threshold``), so the gait's own phase-locked DCM error at long
-    # steps sets off no catch steps while a push still does
-    recover_threshold_quiet: float | None = None  # m
-    recover_threshold_push: float | None = None  # m, the threshold within ``recover_impulse_hold`` of an impulse (None:
-    # ``recover_threshold``)
+    # While the observed impulse (above ``recover_impulse``) still grows, first seen at most ``recover_push_wait`` s
+    # ago, the catch step waits: aimed mid-push it falls short of where the whole push takes the DCM (0: off, and the
+    # observer with it)
+    recover_push_wait: float = 0.0  # s
     recover_impulse: float = 45.0  # N·s
     recover_impulse_window: float = 0.2  # s
-    recover_impulse_hold: float = 1.0  # s
-    recover_push_wait: float = 0.0  # s: while the observed impulse still grows, first seen at most this long ago, the
-    # catch step waits (aimed mid-push it falls short of where the whole push takes the DCM; 0: off)
-    # a step's forward advance (half its foot's travel along its heading) beyond ``max_forward_floor`` exceeds the step
-    # before it by at most ``max_forward_growth`` (None: ``limits.max_forward`` at once): the CoM accelerates over a few
-    # steps out of a start or a turn on the spot (the gait up to the floor starts at once, as it always did)
-    max_forward_growth: float | None = None  # m per step
-    max_forward_floor: float = 0.30  # m
     reach_forward: float = 0.55  # m, reachable foothold relative to the stance foot (its frame)
     reach_backward: float = 0.40
     reach_width_min: float = 0.17  # no leg crossing
@@ -106,8 +96,6 @@ class WalkParams:
     short_step_ss_time: float | None = 0.55  # s
     short_step_travel: float = 0.25  # m
     short_step_turn: float = 0.15  # rad
-    turn_step_ss_time: float | None = None  # s, single support of a travelling step turning more than ``short_step_turn``
-    # (None: the nominal one)
     # an early landing moves the rest of the timeline earlier, only for a step moving the foot at least this far
     # (a step turning in place keeps its timeline: shifting it each step grew a lateral CoM sway into falls)
     early_touchdown_shift_min_travel: float = 0.25  # m
@@ -285,7 +273,6 @@ class WalkingController:
         self._quick_ss = None  # the quick steps' single support after a large push (None: ``recover_ss_time``)
         self.lean = np.zeros(2)  # the commanded CoM's (low-passed) lean up a slope
         self._planned_target = None
-        self._last_advance = 0.0  # m, the forward advance of the last step landed (``max_forward_growth``)
         self._momentum_log: list = []  # (ċ_xy, ground reaction F_xy) per tick, for the impulse observer
         self._impulse_time = -np.inf  # s, when the observer last saw an external impulse
         self.external_impulse = np.zeros(2)  # N·s, the observer's last estimate
@@ -395,9 +382,7 @@ class WalkingController:
         normals = {s: self.normal[s].copy() for s in SIDES}
         stance_side = other(first_swing)
         steps, t = [], t_first_lift
-        advance = self._last_advance
         if first is not None:
-            advance = self._advance(first.start, first.end)
             steps.append(first)
             feet[first.side] = first.end.copy()
             if first.normal_end is not None:
@@ -410,10 +395,6 @@ class WalkingController:
             lim_k = lim if not (quick > 0 and p.recover_max_turn) else \
                 replace(lim, max_turn_out=min(lim.max_turn_out, p.recover_max_turn[0]),
                         max_turn_in=min(lim.max_turn_in, p.recover_max_turn[1]))
-            if p.max_forward_growth is not None:
-                # the quick steps after a catch step go no farther than the floor (then ramp up again)
-                cap = p.max_forward_floor if quick > 0 else max(p.max_forward_floor, advance + p.max_forward_growth)
-                lim_k = replace(lim_k, max_forward=min(lim_k.max_forward, cap))
             nxt, arrived = next_footstep(self._foothold_of(feet, stance_side), self.target, self.heading, lim_k)
             swing = nxt.side
             start = feet[swing].copy()
@@ -429,9 +410,6 @@ class WalkingController:
             elif p.short_step_ss_time and not fast and np.hypot(*(end[:2] - start[:2])) < p.short_step_travel and \
                     abs(wrap(end[3] - start[3])) > p.short_step_turn:
                 ss = p.short_step_ss_time  # a step turning in place: no momentum to catch, the swing is short
-            elif p.turn_step_ss_time and not fast and stance_side not in self.stump and \
-                    abs(wrap(end[3] - start[3])) > p.short_step_turn:
-                ss = p.turn_step_ss_time
             zmp_end = None
             if self.stump and p.amputee_zmp_roll and stance_side not in self.stump:  # heel to toe on the foot
                 roll = rot(feet[stance_side][3]) @ np.array([p.amputee_zmp_roll, 0.0])
@@ -439,7 +417,6 @@ class WalkingController:
                 zmp, zmp_end = mid - roll, mid + roll
             steps.append(gait.Step(swing, start, end, zmp, t, t + ss, normal_start=normals[swing].copy(), normal_end=n.copy(),
                                    stance_end=zmp_end))
-            advance = self._advance(start, end)
             feet[swing] = end
             normals[swing] = n
             stance_side = swing
@@ -457,11 +434,6 @@ class WalkingController:
         self.knots = gait.zmp_knots(t_now, zmp_now, steps, self._rest_zmp(feet), tm.end_time)
 
     @staticmethod
-    def _advance(start, end) -> float:
-        """A step's forward advance: half its foot's travel along the foothold's heading (the walking centre's)."""
-        return float(np.dot(np.asarray(end[:2]) - np.asarray(start[:2]), [np.cos(end[3]), np.sin(end[3])])) / 2
-
-    @staticmethod
     def _foothold_of(feet, side) -> Foothold:
         f = feet[side]
         return Foothold(side, float(f[0]), float(f[1]), float(f[3]))
@@ -476,7 +448,6 @@ class WalkingController:
         if self.stump and self.p.amputee_capture and abs(turn) <= 0.05 and np.hypot(*local) > lim.face_distance:
             first = self.stump[0]  # straight ahead an amputee starts on the foot (its ankle), the stump swinging
         zmp_now = gait.sample(self.knots, np.array([self.time]))[0]
-        self._last_advance = 0.0  # from standing
         self._plan(first, self.time + self.p.timing.start_time, zmp_now, self.time)
         self.mode = "walk"
 
@@ -494,7 +465,6 @@ class WalkingController:
         # the plan lives in the estimator's frame: both feet where leg odometry puts them now (the landed foot's
         # real landing error, the stance foot's slip), so the CoM reference and its estimate compare like with like
         self.landed[step.side] = self.time
-        self._last_advance = self._advance(step.start, step.end)
         if self.p.measured_feet:
             for s in SIDES:
                 self.feet[s] = self._measured_foot(s)
@@ -707,22 +677,14 @@ class WalkingController:
             lateral = p.recover_threshold if p.recover_threshold_lateral is None else p.recover_threshold_lateral
             local = rot(self._mean_yaw()).T @ self.err_f  # sagittal, lateral
             size = np.hypot(local[0], local[1] * p.recover_threshold / lateral)  # on the sagittal threshold's scale
-            threshold = p.recover_threshold
-            step = self.steps[0]
-            straight = abs(wrap(step.end[3] - step.start[3])) < p.short_step_turn  # turning steps keep the tight one
-            pushed = self.time - self._impulse_time <= p.recover_impulse_hold
-            if pushed and p.recover_threshold_push is not None:
-                threshold = p.recover_threshold_push  # a push is being caught: step again at a smaller error
-            elif p.recover_threshold_quiet is not None and not self.stump and straight and not pushed:
-                threshold = p.recover_threshold_quiet  # no push seen: the gait's own error is no reason to step
             fresh = p.recover_blank and any(0 < self._contact_age[f] <= p.recover_blank for f in self.foot_sides)
             again = p.recover_again_time is not None and self.steps[0] is self._reaimed and \
                 self.steps[0].t_land - self.time < p.recover_again_time  # re-aimed already, landing soon
-            if size > threshold and not fresh and not self._push_growing():
+            if size > p.recover_threshold and not fresh and not self._push_growing():
                 if not again:  # (a swing re-aimed already and landing soon counts as too late, as in ``_recover``)
                     self._recover(st, w, reset=p.recover_reset_always or not self.recovering)
                 self.recovering = True
-            elif size < 0.5 * threshold:
+            elif size < 0.5 * p.recover_threshold:
                 self.recovering = False
         # the CoM reference: preview samples over this tick
         n_sub = int(round(p.period / p.preview_dt))
@@ -754,11 +716,11 @@ class WalkingController:
                     self.time - self._impulse_first <= p.recover_push_wait + 1e-9)
 
     def _observe_impulse(self, prop, st) -> None:
-        """The external-impulse observer (``recover_threshold_quiet``, ``recover_threshold_push``): the ground reaction
+        """The external-impulse observer (``recover_push_wait``): the ground reaction
         is the feet's F/T rotated to the world by the soles' attitude (the sensor reads the foot's force on the
         ground, hence the sign); legs without a sensor (a stump) leave it blind, so it is off for an amputee."""
         p = self.p
-        if (p.recover_threshold_quiet is None and p.recover_threshold_push is None) or self.stump:
+        if not p.recover_push_wait or self.stump:
             return
         force = np.zeros(2)
         for s, f in prop.foot_force.items():
