@@ -72,6 +72,15 @@ class WalkParams:
     recover_again_time: float | None = 0.25  # s: a re-aimed step is re-aimed again only while at least this long
     # remains to its landing (a second re-aim late in a fast swing asks more than the leg can do; None: any time)
     recover_max_turn: tuple | None = (0.40, 0.20)  # rad (out, in): those steps turn no more (None: as ``limits``)
+    # external-impulse observer: the horizontal momentum change less the measured ground reaction's impulse over the
+    # last ``recover_impulse_window`` s, J = m (ċ(t) − ċ(t − W)) − ∫ Σ_feet R_sole f_sole dt (trapezoid over the ticks),
+    # is what pushed the robot from outside (walking: ≤ 41 N·s at 0.30 m steps, p99 19; a 66.7 N·s push reads 70–110).
+    # While the observed impulse (above ``recover_impulse``) still grows, first seen at most ``recover_push_wait`` s
+    # ago, the catch step waits: aimed mid-push it falls short of where the whole push takes the DCM (0: off, and the
+    # observer with it)
+    recover_push_wait: float = 0.0  # s
+    recover_impulse: float = 45.0  # N·s
+    recover_impulse_window: float = 0.2  # s
     reach_forward: float = 0.55  # m, reachable foothold relative to the stance foot (its frame)
     reach_backward: float = 0.40
     reach_width_min: float = 0.17  # no leg crossing
@@ -219,6 +228,17 @@ def sole_cop(force, torque) -> np.ndarray:
     return np.array([(-SOLE_DEPTH * f[0] - t[1]) / f[2] - SOLE_CENTRE_X, (t[0] - SOLE_DEPTH * f[1]) / f[2]])
 
 
+def external_impulse(mass: float, velocities, forces, dt: float) -> np.ndarray:
+    """The horizontal impulse from outside the robot over a window of ticks ``dt`` apart.
+
+    Newton for the whole robot, m c̈ = F_ground + F_ext, integrated over the window [t₀, t_n]:
+    J_ext = m (ċ(t_n) − ċ(t₀)) − ∫ F_ground dt, the integral by the trapezoid rule over the sampled forces.
+    ``velocities`` (CoM, estimated) and ``forces`` (ground reaction on the robot) are the window's samples, oldest first.
+    """
+    v, f = np.asarray(velocities, float), np.asarray(forces, float)
+    return mass * (v[-1] - v[0]) - dt * (f[1:-1].sum(0) + 0.5 * (f[0] + f[-1]))
+
+
 class WalkingController:
     """Walks the pelvis to ``set_target(x, y, heading)`` and stands there; arms follow ``set_arms``."""
 
@@ -289,6 +309,11 @@ class WalkingController:
         self._quick_ss = None  # the quick steps' single support after a large push (None: ``recover_ss_time``)
         self.lean = np.zeros(2)  # the commanded CoM's (low-passed) lean up a slope
         self._planned_target = None
+        self._momentum_log: list = []  # (ċ_xy, ground reaction F_xy) per tick, for the impulse observer
+        self._impulse_time = -np.inf  # s, when the observer last saw an external impulse
+        self.external_impulse = np.zeros(2)  # N·s, the observer's last estimate
+        self._impulse_grew = False
+        self._impulse_first = -np.inf  # s, when the observer first saw the current impulse
 
     # -- commands from above ---------------------------------------------------------------------------------
     def set_target(self, x: float, y: float, heading: float | None = None) -> None:
@@ -713,6 +738,7 @@ class WalkingController:
             self.steps[0].side in self.foot_sides  # the foot's step off the stump: placed by the capture alone
         if captured and self.steps[0].t_lift <= self.time:
             self._amputee_capture(st)
+        self._observe_impulse(prop, st)
         if p.recover and self.mode == "walk" and self.steps and not captured:
             w = np.sqrt(GRAVITY / self.com_height)
             err = st.com[:2] + st.com_velocity[:2] / w - (self.pc.x[0] + self.pc.x[1] / w + self.lean)
@@ -723,7 +749,7 @@ class WalkingController:
             fresh = p.recover_blank and any(0 < self._contact_age[f] <= p.recover_blank for f in self.foot_sides)
             again = p.recover_again_time is not None and self.steps[0] is self._reaimed and \
                 self.steps[0].t_land - self.time < p.recover_again_time  # re-aimed already, landing soon
-            if size > p.recover_threshold and not fresh:
+            if size > p.recover_threshold and not fresh and not self._push_growing():
                 if not again:  # (a swing re-aimed already and landing soon counts as too late, as in ``_recover``)
                     self._recover(st, w, reset=p.recover_reset_always or not self.recovering)
                 self.recovering = True
@@ -750,6 +776,39 @@ class WalkingController:
             self.mode = "stand"
         self.c = self.pc.com
         return self._command(prop, self.state)
+
+    def _push_growing(self) -> bool:
+        """A push is still under way (``recover_push_wait``): the observed impulse grew this tick, first seen at most
+        ``recover_push_wait`` s ago; the step is re-aimed once it is over, on the DCM that the whole push left."""
+        p = self.p
+        return bool(p.recover_push_wait and self._impulse_grew and
+                    self.time - self._impulse_first <= p.recover_push_wait + 1e-9)
+
+    def _observe_impulse(self, prop, st) -> None:
+        """The external-impulse observer (``recover_push_wait``): the ground reaction
+        is the feet's F/T rotated to the world by the soles' attitude (the sensor reads the foot's force on the
+        ground, hence the sign); legs without a sensor (a stump) leave it blind, so it is off for an amputee."""
+        p = self.p
+        if not p.recover_push_wait or self.stump:
+            return
+        force = np.zeros(2)
+        for s, f in prop.foot_force.items():
+            force -= (st.soles[s][1] @ np.asarray(f, float))[:2]
+        log = self._momentum_log
+        log.append((st.com_velocity[:2].copy(), force))
+        n = max(1, int(round(p.recover_impulse_window / p.period)))
+        if len(log) > n + 1:
+            log.pop(0)
+        if len(log) < n + 1:
+            return
+        before = np.hypot(*self.external_impulse)
+        self.external_impulse = external_impulse(self.kin.mass, [v for v, _ in log], [f for _, f in log], p.period)
+        size = np.hypot(*self.external_impulse)
+        self._impulse_grew = size > p.recover_impulse and size > before
+        if size > p.recover_impulse:
+            if self.time - self._impulse_time > p.recover_impulse_window:
+                self._impulse_first = self.time
+            self._impulse_time = self.time
 
     # -- set points ------------------------------------------------------------------------------------------
     def _command(self, prop, st) -> JointCommand:
