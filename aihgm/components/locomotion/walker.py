@@ -10,7 +10,8 @@ Each tick it
    the capture point u = ξ(T) − b, landing sooner, with two quick steps after it (:meth:`_recover`); a foot's F/T
    contact late in its swing ends the step early (:meth:`_early_touchdown`);
 4. solves the whole-body IK (:mod:`.wbik`): the *real* multi-body CoM on the reference, both soles on their
-   footholds or swing trajectory, the pelvis upright at its height with the gait's yaw;
+   footholds or swing trajectory (a loaded sole turned onto the ground it stands on, :meth:`_sole_admittance`),
+   the pelvis upright at its height with the gait's yaw;
 5. returns joint set points for the end of the tick, their rate (the joint level ramps between ticks) and
    feedforward torques g(q) − Σ Jᵀf for the planned contact wrenches (the planned ZMP and CoM acceleration).
 
