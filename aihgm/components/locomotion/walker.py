@@ -79,7 +79,7 @@ class WalkParams:
     # While the observed impulse (above ``recover_impulse``) still grows, first seen at most ``recover_push_wait`` s
     # ago, the catch step waits: aimed mid-push it falls short of where the whole push takes the DCM (0: off, and the
     # observer with it)
-    recover_push_wait: float = 0.0  # s
+    recover_push_wait: float = 0.08  # s (push sweep from behind 23 → 32/54, front 40 → 39/54)
     recover_impulse: float = 45.0  # N·s
     recover_impulse_window: float = 0.2  # s
     reach_forward: float = 0.55  # m, reachable foothold relative to the stance foot (its frame)
