@@ -27,7 +27,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import pinocchio as pin
 
-from aihgm.body.valkyrie_table import JOINTS, NOMINAL_POSE
+from aihgm.body.valkyrie_table import JOINTS, NOMINAL_POSE, SOLE_BOX, SOLE_DEPTH
 from aihgm.components.impedance import default_gains
 from aihgm.components.locomotion import gait
 from aihgm.components.locomotion.com_plan import dcm_offset
@@ -215,8 +215,10 @@ def tilt_matrix(normal) -> np.ndarray:
     return pin.exp3(axis / s * np.arctan2(s, n[2]))
 
 
-SOLE_CENTRE_X, SOLE_DEPTH = 0.0189, 0.092  # m, the sole centre frame ahead of / below the ankle's F/T frame
-SOLE_MIN, SOLE_MAX = np.array([-0.109, -0.08]), np.array([0.161, 0.08])  # m, the sole's heel / toe and side edges
+SOLE_CENTRE_X = 0.0189  # m, the sole centre frame ahead of the ankle's F/T frame (SOLE_DEPTH above the sole)
+_SOLE_HALF = np.array(SOLE_BOX[0][:2]) / 2
+SOLE_MIN = np.array(SOLE_BOX[1][:2]) - _SOLE_HALF - [SOLE_CENTRE_X, 0.0]  # m, heel and right edge from the centre
+SOLE_MAX = np.array(SOLE_BOX[1][:2]) + _SOLE_HALF - [SOLE_CENTRE_X, 0.0]  # m, toe and left edge
 
 
 def sole_cop(force, torque) -> np.ndarray:
