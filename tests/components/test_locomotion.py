@@ -403,6 +403,25 @@ def test_amputee_stands_on_foot_and_stump():
     assert walker.feet["right"][2] == pytest.approx(0.0, abs=0.02)
 
 
+def test_amputee_foot_double_support_is_its_own_and_only_after_the_foot_lands():
+    """``amputee_foot_ds_time`` is the gap between the foot's landing and the stump's lift in the amputee's plan; the
+    stump's landing is still followed by the timing's double support."""
+    from dataclasses import replace
+    from aihgm.components.locomotion import WalkParams
+    from aihgm.tasks.walk import WalkRun
+
+    run = WalkRun(0, ["amputate=right"], params=replace(WalkParams(), amputee_foot_ds_time=0.1))
+    walker = run.walker
+    walker.set_target(4.0, 0.0)
+    while getattr(walker, "mode", "stand") != "walk":
+        run.step()
+    steps, ds = walker.steps, walker.p.timing.ds_time
+    assert len(steps) > 4 and ds != pytest.approx(0.1)
+    for a, b in zip(steps, steps[1:]):
+        gap = b.t_lift - a.t_land
+        assert gap == pytest.approx(0.1 if a.side == "left" else ds)
+
+
 def test_estimator_rolls_the_stump_anchor_with_the_shank():
     """A stump that rolls (the shank turning about its sphere's centre on the ground) moves its contact point by
     dθ × r ẑ: the anchored contact follows the rolling, so the pelvis estimate stays where it was."""

@@ -130,6 +130,9 @@ class WalkParams:
     # it (the yielding hips let the pelvis roll 2-8 deg, the CoM going with it; 0: upright; also countering the
     # pitch fell sooner: 0.5 4/10, 1.0 0/10 of 22 s runs without a fall)
     amputee_stump_ss_time: float = 0.35  # s, single support on the stump (the foot swinging)
+    # the double support after the foot's landing (None: the timing's): the ZMP reaches the foot, whose ankle then
+    # governs the DCM, soon after the capture step lands, and the stump lifts sooner
+    amputee_foot_ds_time: float | None = None  # s
     amputee_stump_share: float = 0.2  # standing, the ZMP this far from the foot toward the stump
     # the step adjustment of the stump's swings (and, without ``amputee_capture``, of all steps) fires at this
     # low-passed DCM error (instead of ``recover_threshold``), its steps with ``amputee_recover_ss_time``
@@ -363,7 +366,7 @@ class WalkingController:
             if first.normal_end is not None:
                 normals[first.side] = first.normal_end.copy()
             stance_side = first.side
-            t = first.t_land + (p.recover_ds_time if quick else tm.ds_time)
+            t = first.t_land + self._ds_after(first.side, quick > 0, p.recover_ds_time if quick else tm.ds_time)
         arrived_once = False
         horizon = t_now + self.p.preview_time + 1.0
         for _ in range(60):
@@ -395,7 +398,7 @@ class WalkingController:
             feet[swing] = end
             normals[swing] = n
             stance_side = swing
-            t += ss + ds
+            t += ss + self._ds_after(swing, fast, ds)
             if arrived:
                 if arrived_once:
                     break
@@ -407,6 +410,14 @@ class WalkingController:
         self.final_planned = arrived_once and len(steps) > 0 and t <= horizon + 5.0
         self.steps = steps
         self.knots = gait.zmp_knots(t_now, zmp_now, steps, self._rest_zmp(feet), tm.end_time)
+
+    def _ds_after(self, landed: str, fast: bool, ds: float) -> float:
+        """The double support after ``landed`` touches down: an amputee's foot, whose ankle takes the weight at once,
+        has ``amputee_foot_ds_time`` (the stump lifting sooner) except in recovery steps; otherwise ``ds``."""
+        p = self.p
+        if self.stump and landed in self.foot_sides and not fast and p.amputee_foot_ds_time is not None:
+            return p.amputee_foot_ds_time
+        return ds
 
     @staticmethod
     def _foothold_of(feet, side) -> Foothold:
