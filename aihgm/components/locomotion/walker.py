@@ -115,8 +115,9 @@ class WalkParams:
     # an amputee (a leg whose contact is its stump, a point): the ZMP rests on the stump point in its stance, with
     # this slower timing (a long stance on the foot, whose ankle has the ZMP authority) and shorter steps
     amputee_timing: gait.Timing = field(default_factory=lambda: gait.Timing(
-        ss_time=1.2, ds_time=0.3, start_time=1.0, end_time=0.6, swing_height=0.05))
-    amputee_max_forward: float = 0.10  # m
+        ss_time=0.9, ds_time=0.3, start_time=1.0, end_time=0.6, swing_height=0.05))  # (0.8 s or 1.0 s: more falls)
+    amputee_max_forward: float = 0.12  # m (0.13 or more fell more; 0.10 with a 1.2 s foot stance before the
+    # 0.1 s double support onto the foot)
     amputee_width: float = 0.34  # m, nominal lateral distance between foot and stump (0.36: 7/10, 0.40: 1/10 of 22 s
     # runs without a fall with the capture; 0.26 fell sooner in the preview-planned gait; 0.32 before the roll gain
     # and the rolling ZMP)
@@ -131,8 +132,9 @@ class WalkParams:
     # pitch fell sooner: 0.5 4/10, 1.0 0/10 of 22 s runs without a fall)
     amputee_stump_ss_time: float = 0.35  # s, single support on the stump (the foot swinging)
     # the double support after the foot's landing (None: the timing's): the ZMP reaches the foot, whose ankle then
-    # governs the DCM, soon after the capture step lands, and the stump lifts sooner
-    amputee_foot_ds_time: float | None = None  # s
+    # governs the DCM, soon after the capture step lands, and the stump lifts sooner (with the 0.9 s foot stance and
+    # 0.12 m steps 1 of 30 22 s runs fell, covering 3.2 m, against 10 of 30 and 1.7 m before; 0.05 or 0.12 s fell more)
+    amputee_foot_ds_time: float | None = 0.1  # s
     amputee_stump_share: float = 0.2  # standing, the ZMP this far from the foot toward the stump
     # the step adjustment of the stump's swings (and, without ``amputee_capture``, of all steps) fires at this
     # low-passed DCM error (instead of ``recover_threshold``), its steps with ``amputee_recover_ss_time``
