@@ -922,16 +922,18 @@ class WalkingController:
         gain = p.slope_lean if np.dot(g, forward) >= 0 else p.slope_lean_down
         return gain * g
 
-    def _planned_cops(self, swing) -> dict:
-        """Each loaded foot's planned centre of pressure (world x, y), as the feedforward splits the preview's ZMP."""
+    def _zmp_split(self, swing) -> tuple[dict, dict]:
+        """The preview's ZMP split between the loaded feet: each foot's share of the weight and its centre of pressure
+        (world x, y). In double support the share is where the ZMP lies between the feet; a swinging foot has none."""
         z = self.pc.zmp
         if swing is not None:
-            return {other(swing.side): z}
+            stance = other(swing.side)
+            return {stance: 1.0}, {stance: z}
         a, b = self.feet["left"][:2], self.feet["right"][:2]
         e = b - a
         s = float(np.clip(np.dot(z - a, e) / max(np.dot(e, e), 1e-9), 0.0, 1.0))
         off = z - (a + s * e)
-        return {"left": a + off, "right": b + off}
+        return {"left": 1.0 - s, "right": s}, {"left": a + off, "right": b + off}
 
     def _sole_admittance(self, prop, st, swing) -> None:
         """Turn each loaded sole onto the ground it stands on (``sole_admittance``); unloaded soles return level.
@@ -944,7 +946,7 @@ class WalkingController:
         ``sole_follow_margin`` inside the edges, moves toward θ_m by ``sole_follow`` per tick.
         """
         p = self.p
-        planned = self._planned_cops(swing)
+        planned = self._zmp_split(swing)[1]
         for s in self.foot_sides:
             load = st.load.get(s, 0.0)
             if p.sole_admittance_plan and swing is not None and swing.side == s and not st.contact.get(s):
@@ -1005,19 +1007,8 @@ class WalkingController:
         g = pin.computeGeneralizedGravity(m, d, q)
         pin.computeJointJacobians(m, d, q)
         pin.updateFramePlacements(m, d)
-        z = self.pc.zmp
         acc = self.pc.x[2]
-        if swing is not None:
-            stance = other(swing.side)
-            share = {stance: 1.0}
-            cop = {stance: z}
-        else:
-            a, b = self.feet["left"][:2], self.feet["right"][:2]
-            e = b - a
-            s = float(np.clip(np.dot(z - a, e) / max(np.dot(e, e), 1e-9), 0.0, 1.0))
-            share = {"left": 1.0 - s, "right": s}
-            off = z - (a + s * e)
-            cop = {"left": a + off, "right": b + off}
+        share, cop = self._zmp_split(swing)
         force = kin.mass * np.array([acc[0], acc[1], GRAVITY])
         total = g.copy()
         for side, k in share.items():
