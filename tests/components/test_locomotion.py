@@ -486,7 +486,8 @@ def test_a_recovery_step_on_a_slope_lands_on_the_stance_foot_ground_plane():
 
 def test_sole_cop_inverts_the_ankle_wrench_of_a_ground_force():
     """A ground force f at (p_x, p_y) on the sole, ``SOLE_DEPTH`` below the ankle F/T frame, reads τ = r × f there."""
-    from aihgm.components.locomotion.walker import SOLE_CENTRE_X, SOLE_DEPTH, sole_cop
+    from aihgm.body.valkyrie_table import SOLE_DEPTH
+    from aihgm.components.locomotion.sole import SOLE_CENTRE_X, sole_cop
 
     f = np.array([40.0, -25.0, 900.0])
     for px, py in ((0.15, 0.05), (-0.08, -0.06)):
@@ -502,7 +503,8 @@ def test_sole_admittance_turns_a_sole_onto_a_ramp_but_not_on_level_ground():
     from dataclasses import replace
     from types import SimpleNamespace
 
-    from aihgm.components.locomotion.walker import SOLE_CENTRE_X, SOLE_DEPTH
+    from aihgm.body.valkyrie_table import SOLE_DEPTH
+    from aihgm.components.locomotion.sole import SOLE_CENTRE_X
     from aihgm.components.locomotion.leg_ik import rpy_matrix
 
     w, step, _ = _walker_in_single_support()
@@ -537,7 +539,7 @@ def test_sole_admittance_turns_a_sole_onto_a_ramp_but_not_on_level_ground():
 
 
 def test_external_impulse_is_the_momentum_change_the_ground_reaction_does_not_explain():
-    from aihgm.components.locomotion.walker import external_impulse
+    from aihgm.components.locomotion.impulse import external_impulse
 
     m, dt = 137.0, 0.04
     times = dt * np.arange(6)
@@ -548,3 +550,24 @@ def test_external_impulse_is_the_momentum_change_the_ground_reaction_does_not_ex
     # a push of 66.7 N·s within the window, no ground reaction to explain it
     pushed = velocity + np.outer(times >= 0.1, [66.7 / m, 0.0])
     assert np.allclose(external_impulse(m, pushed, force, dt), [66.7, 0.0], atol=1.5)
+
+
+def test_impulse_observer_sees_a_push_grow_and_only_a_push():
+    from aihgm.components.locomotion.impulse import ImpulseObserver
+
+    m, dt = 137.0, 0.04
+    obs = ImpulseObserver(m, dt, window=0.2, threshold=45.0)
+    v = np.zeros(2)
+    growing = []
+    for k in range(30):
+        t = k * dt
+        force = np.array([200.0 * np.sin(5 * t), 0.0])  # the gait's sway, all of it from the ground
+        v = v + dt * force / m
+        if 0.4 <= t < 0.52:  # 66.7 N·s from outside over 0.12 s
+            v = v + np.array([66.7 / m / 3, 0.0])
+        obs.update(t, v, force)
+        growing.append(obs.growing(t, wait=0.08))
+    assert not any(growing[:10])  # before the push: nothing, whatever the sway
+    assert any(growing[10:13])  # while it grows
+    assert not any(growing[15:])  # later than the wait after it was first seen
+    assert obs.impulse[0] == pytest.approx(0.0, abs=10.0)  # the window has passed the push

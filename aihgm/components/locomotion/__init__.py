@@ -1,5 +1,6 @@
 """Locomotion for the stability level: footstep planning, LIPM/DCM maths, ZMP preview control, the gait timeline
-(swing trajectories), leg and whole-body IK, base state estimation, and the walking controller that joins them
+(swing trajectories), leg and whole-body IK, base state estimation, the sole on the ground (centre of pressure,
+sole admittance), the external-impulse observer, and the walking controller that joins them
 (:class:`WalkingController`)."""
 
 from aihgm.components.locomotion.com_plan import capture_footstep, dcm, dcm_offset, lipm_step, omega

@@ -27,14 +27,16 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import pinocchio as pin
 
-from aihgm.body.valkyrie_table import JOINTS, NOMINAL_POSE, SOLE_BOX, SOLE_DEPTH
+from aihgm.body.valkyrie_table import JOINTS, NOMINAL_POSE
 from aihgm.components.impedance import default_gains
 from aihgm.components.locomotion import gait
 from aihgm.components.locomotion.com_plan import dcm_offset
 from aihgm.components.locomotion.estimator import BaseEstimator
 from aihgm.components.locomotion.footsteps import Foothold, StepLimits, next_footstep, other, rot, wrap
+from aihgm.components.locomotion.impulse import ImpulseObserver
 from aihgm.components.locomotion.leg_ik import SIDES, LegIK, RobotKinematics, rpy_matrix, yaw_matrix
 from aihgm.components.locomotion.preview import GRAVITY, DCMPlanTracker, PreviewController
+from aihgm.components.locomotion.sole import admit_sole_tilt, sole_cop
 from aihgm.components.locomotion.wbik import WholeBodyIK
 
 
@@ -220,33 +222,6 @@ def tilt_matrix(normal) -> np.ndarray:
     return pin.exp3(axis / s * np.arctan2(s, n[2]))
 
 
-SOLE_CENTRE_X = 0.0189  # m, the sole centre frame ahead of the ankle's F/T frame (SOLE_DEPTH above the sole)
-_SOLE_HALF = np.array(SOLE_BOX[0][:2]) / 2
-SOLE_MIN = np.array(SOLE_BOX[1][:2]) - _SOLE_HALF - [SOLE_CENTRE_X, 0.0]  # m, heel and right edge from the centre
-SOLE_MAX = np.array(SOLE_BOX[1][:2]) + _SOLE_HALF - [SOLE_CENTRE_X, 0.0]  # m, toe and left edge
-
-
-def sole_cop(force, torque) -> np.ndarray:
-    """Centre of pressure (x, y) relative to the sole centre, in the foot frame, from the ankle F/T reading.
-
-    The sensor sits ``SOLE_DEPTH`` above the sole, so with the contact wrench (f, τ) at the ankle and the ground force
-    acting at (p_x, p_y, −d): τ_x = p_y f_z + d f_y, τ_y = −d f_x − p_x f_z.
-    """
-    f, t = np.asarray(force, float), np.asarray(torque, float)
-    return np.array([(-SOLE_DEPTH * f[0] - t[1]) / f[2] - SOLE_CENTRE_X, (t[0] - SOLE_DEPTH * f[1]) / f[2]])
-
-
-def external_impulse(mass: float, velocities, forces, dt: float) -> np.ndarray:
-    """The horizontal impulse from outside the robot over a window of ticks ``dt`` apart.
-
-    Newton for the whole robot, m c̈ = F_ground + F_ext, integrated over the window [t₀, t_n]:
-    J_ext = m (ċ(t_n) − ċ(t₀)) − ∫ F_ground dt, the integral by the trapezoid rule over the sampled forces.
-    ``velocities`` (CoM, estimated) and ``forces`` (ground reaction on the robot) are the window's samples, oldest first.
-    """
-    v, f = np.asarray(velocities, float), np.asarray(forces, float)
-    return mass * (v[-1] - v[0]) - dt * (f[1:-1].sum(0) + 0.5 * (f[0] + f[-1]))
-
-
 class WalkingController:
     """Walks the pelvis to ``set_target(x, y, heading)`` and stands there; arms follow ``set_arms``."""
 
@@ -317,11 +292,8 @@ class WalkingController:
         self._quick_ss = None  # the quick steps' single support after a large push (None: ``recover_ss_time``)
         self.lean = np.zeros(2)  # the commanded CoM's (low-passed) lean up a slope
         self._planned_target = None
-        self._momentum_log: list = []  # (ċ_xy, ground reaction F_xy) per tick, for the impulse observer
-        self._impulse_time = -np.inf  # s, when the observer last saw an external impulse
-        self.external_impulse = np.zeros(2)  # N·s, the observer's last estimate
-        self._impulse_grew = False
-        self._impulse_first = -np.inf  # s, when the observer first saw the current impulse
+        self.impulse = ImpulseObserver(self.kin.mass, params.period, params.recover_impulse_window,
+                                       params.recover_impulse)  # (for ``recover_push_wait``)
 
     # -- commands from above ---------------------------------------------------------------------------------
     def set_target(self, x: float, y: float, heading: float | None = None) -> None:
@@ -796,9 +768,7 @@ class WalkingController:
     def _push_growing(self) -> bool:
         """A push is still under way (``recover_push_wait``): the observed impulse grew this tick, first seen at most
         ``recover_push_wait`` s ago; the step is re-aimed once it is over, on the DCM that the whole push left."""
-        p = self.p
-        return bool(p.recover_push_wait and self._impulse_grew and
-                    self.time - self._impulse_first <= p.recover_push_wait + 1e-9)
+        return bool(self.p.recover_push_wait) and self.impulse.growing(self.time, self.p.recover_push_wait)
 
     def _observe_impulse(self, prop, st) -> None:
         """The external-impulse observer (``recover_push_wait``): the ground reaction
@@ -810,21 +780,7 @@ class WalkingController:
         force = np.zeros(2)
         for s, f in prop.foot_force.items():
             force -= (st.soles[s][1] @ np.asarray(f, float))[:2]
-        log = self._momentum_log
-        log.append((st.com_velocity[:2].copy(), force))
-        n = max(1, int(round(p.recover_impulse_window / p.period)))
-        if len(log) > n + 1:
-            log.pop(0)
-        if len(log) < n + 1:
-            return
-        before = np.hypot(*self.external_impulse)
-        self.external_impulse = external_impulse(self.kin.mass, [v for v, _ in log], [f for _, f in log], p.period)
-        size = np.hypot(*self.external_impulse)
-        self._impulse_grew = size > p.recover_impulse and size > before
-        if size > p.recover_impulse:
-            if self.time - self._impulse_time > p.recover_impulse_window:
-                self._impulse_first = self.time
-            self._impulse_time = self.time
+        self.impulse.update(self.time, st.com_velocity, force)
 
     # -- set points ------------------------------------------------------------------------------------------
     def _command(self, prop, st) -> JointCommand:
@@ -936,46 +892,26 @@ class WalkingController:
         return {"left": 1.0 - s, "right": s}, {"left": a + off, "right": b + off}
 
     def _sole_admittance(self, prop, st, swing) -> None:
-        """Turn each loaded sole onto the ground it stands on (``sole_admittance``); unloaded soles return level.
-
-        With p the measured and p_d the planned centre of pressure in the sole frame (p_d clipped to the sole), the
-        moment beyond the band, M = F_z (p − clip(p, p_d − b, p_d + b)), is what a sole not lying on its ground puts
-        on it: the commanded pitch turns the toe up (roll: that side up) at M / D rad/s. The tilt only grows while
-        loaded and stays between level and the measured tilt θ_m (sole attitude from the IMU and encoders against the
-        planned ground, 0 below the dead-band): δ ∈ [min(0, θ_m), max(0, θ_m)]. A sole resting flat, its CoP
-        ``sole_follow_margin`` inside the edges, moves toward θ_m by ``sole_follow`` per tick.
-        """
+        """Turn each loaded sole onto the ground it stands on (``sole_admittance``, :func:`.sole.admit_sole_tilt`);
+        unloaded soles return level, and a swinging sole carries the attitude from its planned start to its landing.
+        The measured tilt is the sole's attitude (IMU and encoders) against its planned ground."""
         p = self.p
         planned = self._zmp_split(swing)[1]
         for s in self.foot_sides:
             load = st.load.get(s, 0.0)
             if p.sole_admittance_plan and swing is not None and swing.side == s and not st.contact.get(s):
-                self.sole_tilt[s][:] = 0.0  # the swing carries the attitude from its planned start to its landing
+                self.sole_tilt[s][:] = 0.0
                 continue
             if not st.contact.get(s) or load < p.sole_admittance_load or s not in prop.foot_force:
                 self.sole_tilt[s] *= p.sole_admittance_release
                 continue
-            cop = sole_cop(prop.foot_force[s], prop.foot_torque[s])
-            b = p.sole_admittance_band
             want = rot(self.feet[s][3]).T @ (planned.get(s, self.feet[s][:2]) - self.feet[s][:2])
-            want = np.clip(want, SOLE_MIN + b, SOLE_MAX - b)  # (the plan's ZMP may lie off this sole: after a
-            # reset, or in double support; the sole gives only its own area)
-            excess = cop - np.clip(cop, want - b, want + b)
-            rate = load * excess / p.sole_admittance  # (about x: the +y side up; about y: the toe up is −pitch)
-            tilt = self.sole_tilt[s] + p.period * np.array([rate[1], -rate[0]])
-            # a loaded sole's tilt only grows: a CoP behind on a sole resting on a ramp says the body is behind, not
-            # that the ground is level (the tilt shrinks as the measured attitude does, below, or once unloaded)
-            tilt = np.where(np.abs(tilt) < np.abs(self.sole_tilt[s]), self.sole_tilt[s], tilt)
-            # the sole yields only as far as the ground has turned it (its measured roll and pitch against the
-            # planned ground): a heel strike or a toe-off on level ground reads an edge CoP but turns nothing
             R = (tilt_matrix(self.normal[s]) @ yaw_matrix(self.feet[s][3])).T @ st.soles[s][1]
-            measured = pin.rpy.matrixToRpy(R)[:2]
-            measured[np.abs(measured) < p.sole_admittance_deadband] = 0.0  # (level ground reads 0.5–1°)
-            tilt = np.clip(tilt, np.minimum(measured, 0.0), np.maximum(measured, 0.0))
-            m = p.sole_follow_margin
-            if p.sole_follow and np.all((cop > SOLE_MIN + m) & (cop < SOLE_MAX - m)):
-                tilt = tilt + p.sole_follow * (measured - tilt)  # resting flat (CoP off the edges): on its ground
-            self.sole_tilt[s] = np.clip(tilt, -p.sole_admittance_max, p.sole_admittance_max)
+            self.sole_tilt[s] = admit_sole_tilt(
+                self.sole_tilt[s], sole_cop(prop.foot_force[s], prop.foot_torque[s]), want, load,
+                pin.rpy.matrixToRpy(R)[:2], p.period, damping=p.sole_admittance, band=p.sole_admittance_band,
+                deadband=p.sole_admittance_deadband, follow=p.sole_follow, follow_margin=p.sole_follow_margin,
+                max_tilt=p.sole_admittance_max)
 
     def _swing_inertia(self, swing: gait.Step, t: float) -> np.ndarray:
         """Torques M_ll q̈ on the swing leg's joints for the planned sole acceleration (pelvis taken as unaccelerated):
