@@ -51,6 +51,7 @@ class BaseEstimator:
         self.contact = {s: False for s in SIDES}
         self._q = pin.neutral(kin.model)
         self._v = np.zeros(kin.model.nv)
+        self._momentum_data = kin.model.createData()  # (its own, for ``angular_momentum``)
         self.state: BaseState | None = None
 
     def initialise(self, prop, pelvis_xy=(0.0, 0.0)) -> BaseState:
@@ -68,8 +69,6 @@ class BaseEstimator:
 
     def angular_momentum(self) -> np.ndarray:
         """The centroidal angular momentum L (world frame, kg·m²/s) of the last update's configuration and velocity."""
-        if not hasattr(self, "_momentum_data"):
-            self._momentum_data = self.kin.model.createData()
         return pin.computeCentroidalMomentum(self.kin.model, self._momentum_data, self._q, self._v).angular.copy()
 
     def _relative_soles(self, prop, R):

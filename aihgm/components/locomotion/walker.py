@@ -222,6 +222,11 @@ def tilt_matrix(normal) -> np.ndarray:
     return pin.exp3(axis / s * np.arctan2(s, n[2]))
 
 
+def plane_height(point, normal, x: float, y: float) -> float:
+    """Height at (x, y) of the plane through ``point`` with ``normal``: z = z₀ − (n_x (x − x₀) + n_y (y − y₀)) / n_z."""
+    return point[2] - (normal[0] * (x - point[0]) + normal[1] * (y - point[1])) / normal[2]
+
+
 class WalkingController:
     """Walks the pelvis to ``set_target(x, y, heading)`` and stands there; arms follow ``set_arms``."""
 
@@ -418,8 +423,7 @@ class WalkingController:
             swing = nxt.side
             start = feet[swing].copy()
             n = normals[stance_side]  # the ground is taken to continue in the stance foot's plane
-            dz = -(n[0] * (nxt.x - feet[stance_side][0]) + n[1] * (nxt.y - feet[stance_side][1])) / n[2]
-            end = np.array([nxt.x, nxt.y, feet[stance_side][2] + dz, nxt.yaw])
+            end = np.array([nxt.x, nxt.y, plane_height(feet[stance_side], n, nxt.x, nxt.y), nxt.yaw])
             zmp = self._stance_zmp(feet, stance_side)
             fast = quick > 0
             quick -= 1
@@ -489,7 +493,11 @@ class WalkingController:
         if not (p.sole_admittance and p.sole_admittance_plan) or side in self.stump:
             return self.normal[side].copy()
         r, q = self.sole_tilt[side]
-        return (tilt_matrix(self.normal[side]) @ yaw_matrix(self.feet[side][3]) @ rpy_matrix(r, q, 0.0))[:, 2].copy()
+        return (self._ground_frame(side) @ rpy_matrix(r, q, 0.0))[:, 2].copy()
+
+    def _ground_frame(self, side: str) -> np.ndarray:
+        """The planted foot's frame on its adopted ground: the ground's tilt after the foot's yaw."""
+        return tilt_matrix(self.normal[side]) @ yaw_matrix(self.feet[side][3])
 
     def _measured_normal(self, side: str) -> np.ndarray:
         n = np.array(self.state.soles[side][1][:, 2], float)
@@ -509,8 +517,7 @@ class WalkingController:
             self.feet[step.side] = step.end.copy()
         if self.p.sole_admittance and self.p.sole_admittance_plan and step.normal_end is not None and \
                 step.side in self.foot_sides:  # the landed sole stays at the attitude it swung to
-            Y = yaw_matrix(self.feet[step.side][3])
-            R = (tilt_matrix(self.normal[step.side]) @ Y).T @ tilt_matrix(step.normal_end) @ Y
+            R = self._ground_frame(step.side).T @ tilt_matrix(step.normal_end) @ yaw_matrix(self.feet[step.side][3])
             self.sole_tilt[step.side] = pin.rpy.matrixToRpy(R)[:2]
         self.steps_taken += 1
         self.steps.pop(0)
@@ -553,7 +560,7 @@ class WalkingController:
         end[:2] = f[:2] + rot(f[3]) @ local
         n = self._ground_normal(stance)  # on a slope the re-aimed foothold's height is on the stance foot's plane
         if n[2] < 1.0:
-            end[2] = f[2] - (n[0] * (end[0] - f[0]) + n[1] * (end[1] - f[1])) / n[2]
+            end[2] = plane_height(f, n, end[0], end[1])
         self.last_recovery = dict(t=t, side=step.side, T=T, err=(xi - xi_ref).round(3), nominal=step.end[:2].round(3),
                                   new=end[:2].round(3), reset=reset)
         if reset:
@@ -717,7 +724,7 @@ class WalkingController:
                 stance = other(swinging.side)
                 n, f = self._ground_normal(stance), self.feet[stance]
                 level = np.cos(p.sole_admittance_deadband)
-                z = f[2] - (n[0] * (swinging.end[0] - f[0]) + n[1] * (swinging.end[1] - f[1])) / n[2]
+                z = plane_height(f, n, swinging.end[0], swinging.end[1])
                 if n[2] < level or (swinging.normal_end is not None and swinging.normal_end[2] < level) or \
                         abs(z - swinging.end[2]) > p.sole_plan_height_tolerance:
                     swinging.end[2] = z
@@ -771,9 +778,9 @@ class WalkingController:
         return bool(self.p.recover_push_wait) and self.impulse.growing(self.time, self.p.recover_push_wait)
 
     def _observe_impulse(self, prop, st) -> None:
-        """The external-impulse observer (``recover_push_wait``): the ground reaction
-        is the feet's F/T rotated to the world by the soles' attitude (the sensor reads the foot's force on the
-        ground, hence the sign); legs without a sensor (a stump) leave it blind, so it is off for an amputee."""
+        """Feed the external-impulse observer (``recover_push_wait``): the ground reaction is the feet's F/T rotated to
+        the world by the soles' attitude (the sensor reads the foot's force on the ground, hence the sign); legs
+        without a sensor (a stump) leave it blind, so it is off for an amputee."""
         p = self.p
         if not p.recover_push_wait or self.stump:
             return
@@ -906,7 +913,7 @@ class WalkingController:
                 self.sole_tilt[s] *= p.sole_admittance_release
                 continue
             want = rot(self.feet[s][3]).T @ (planned.get(s, self.feet[s][:2]) - self.feet[s][:2])
-            R = (tilt_matrix(self.normal[s]) @ yaw_matrix(self.feet[s][3])).T @ st.soles[s][1]
+            R = self._ground_frame(s).T @ st.soles[s][1]
             self.sole_tilt[s] = admit_sole_tilt(
                 self.sole_tilt[s], sole_cop(prop.foot_force[s], prop.foot_torque[s]), want, load,
                 pin.rpy.matrixToRpy(R)[:2], p.period, damping=p.sole_admittance, band=p.sole_admittance_band,
