@@ -446,29 +446,6 @@ def test_estimator_rolls_the_stump_anchor_with_the_shank():
     assert second.anchors["right"][0] - anchor[0] == pytest.approx(0.1 * STUMP_RADIUS, rel=0.05)
 
 
-def test_slope_lean_points_up_the_adopted_slope_and_is_zero_on_level_ground():
-    """The commanded CoM leans ``slope_lean`` per unit rise/run up the ground under the feet (``slope_lean_down``
-    walking downhill), clipped at ``slope_max``; nothing on level ground or with the lean off (the default)."""
-    from dataclasses import replace
-
-    w, _, _ = _walker_in_single_support()
-    assert np.allclose(w._slope_lean(), 0.0)  # off by default
-    w.p = replace(w.p, slope_lean=0.5, slope_lean_down=0.2)
-    assert np.allclose(w._slope_lean(), 0.0)  # level ground
-    th = np.deg2rad(5.0)
-    for s in SIDES:  # rising along +x (the walking direction): the normal tilts back
-        w.normal[s] = np.array([-np.sin(th), 0.0, np.cos(th)])
-    assert w.ground_gradient() == pytest.approx([np.tan(th), 0.0])
-    assert w._slope_lean() == pytest.approx([0.5 * np.tan(th), 0.0])
-    for s in SIDES:  # falling along +x: the lean is up the slope, i.e. backward, with the downhill gain
-        w.normal[s] = np.array([np.sin(th), 0.0, np.cos(th)])
-    assert w._slope_lean() == pytest.approx([-0.2 * np.tan(th), 0.0])
-    steep = np.deg2rad(20.0)
-    for s in SIDES:
-        w.normal[s] = np.array([-np.sin(steep), 0.0, np.cos(steep)])
-    assert np.hypot(*w.ground_gradient()) == pytest.approx(w.p.slope_max)
-
-
 def test_a_recovery_step_on_a_slope_lands_on_the_stance_foot_ground_plane():
     """On a slope the re-aimed foothold's height follows the stance foot's ground plane (not the old foothold's)."""
     w, step, st = _walker_in_single_support(push_velocity=(-0.3, 0.0))

@@ -62,13 +62,10 @@ class WalkParams:
     recover: bool = True
     recover_threshold: float = 0.075  # m, on the low-passed DCM error (normal walking stays below 0.055)
     recover_threshold_lateral: float | None = None  # m, the threshold across the walking direction (None: the same)
-    recover_reset_always: bool = False  # restart the CoM reference from the estimate at every re-aim of an event
     recover_filter: float = 0.4  # the DCM error's low-pass weight per tick
     recover_swing_left: float = 0.25  # s (0.30: push from behind 3/10, 0.25 with 0.55 m reach: 6/10)
     recover_ss_time: float = 0.60  # s
     recover_ds_time: float = 0.15  # s
-    recover_push_ss_time: float | None = None  # s, single support of the quick steps after a large push (None: as above)
-    recover_push_error: float = 0.12  # m, a forward DCM error at the re-aim beyond which it counts as a large push
     recover_steps: int = 2  # steps after the re-aimed one that keep the short timing
     recover_blank: int = 1  # ticks after a foot's contact onset in which no step adjustment fires: the landing impact
     # makes the kinematic CoM velocity spike (1.16 m/s estimated for 0.6 true), faking a push (0: off)
@@ -102,20 +99,8 @@ class WalkParams:
     # an early landing moves the rest of the timeline earlier, only for a step moving the foot at least this far
     # (a step turning in place keeps its timeline: shifting it each step grew a lateral CoM sway into falls)
     early_touchdown_shift_min_travel: float = 0.25  # m
-    adopt_terrain: bool = False  # take the measured sole attitude at touchdown as the ground's (off: a foot rolled on
-    # its edge at touchdown was taken for a 13° slope and toppled the random-target runs; no gain measured on the ramp)
-    terrain_deadband: float = 0.035  # rad: a measured sole tilt below it is taken as level ground
-    # on a slope (the feet's adopted ground normals tilted: only with ``adopt_terrain``) the commanded CoM leans
-    # ``slope_lean`` m per unit of ground gradient (rise/run) up the slope (``slope_lean_down`` walking downhill), the
-    # gradient clipped at ``slope_max``; level ground is unaffected
-    slope_lean: float = 0.0
-    slope_lean_down: float = 0.0
-    slope_max: float = 0.14  # rise/run (8°)
     slope_max_forward: float | None = 0.15  # m, the step length limit from a stance sole on a planned slope, tilted
     # beyond ``sole_admittance_deadband`` (None: as on level ground; 0.30 m steps: incline 7/20, 0.12 or 0.20 fell more)
-    slope_lean_filter: float = 0.15  # the lean's low-pass weight per tick (no step change at a touchdown)
-    land_compliance_time: float = 0.0  # s after a touchdown with the landed ankle soft, adopting the ground's attitude
-    land_ankle_gain: float = 0.15  # ankle pitch/roll stiffness scale during that time
     # sole admittance (foot damping after Kajita et al. 2010, :meth:`_sole_admittance`): a loaded sole's commanded
     # tilt δ turns at δ̇ = F_z (p − clip(p, p_d ± band)) / D toward the measured moment (p, p_d: measured and planned
     # CoP, D = ``sole_admittance`` N·m·s/rad; 0: off), only growing, and never beyond the sole's measured tilt (level
@@ -136,10 +121,6 @@ class WalkParams:
     sole_admittance_plan: bool = True
     sole_plan_height_tolerance: float = 0.02  # m, a swing's foothold height off the stance plane by more is re-planned
     # (1 cm: the odometry drift of long walks on level ground re-planned some swings, random targets 0.263 m/s)
-    touchdown_depth: float = 0.0  # m below the foothold that the swing foot aims at by its landing
-    late_touchdown_wait: float = 0.0  # s a landing may be delayed while the swing foot feels no ground (0: off;
-    # 0.2 s helped single recovery steps land but cost 6/10 partial-autonomy runs)
-    late_touchdown_recovery_only: bool = True  # ... only in recovery steps
     swing_block_force: float = 400.0  # N, horizontal F/T on a swinging foot taken as a blocked swing (0: off;
     # normal swings read up to ~190 N, a shin or toe shoving a 5 kg box 300–500 N)
     swing_block_land_time: float = 0.3  # s, a blocked swing lands this soon, where it is
@@ -288,14 +269,11 @@ class WalkingController:
         self._blocked = None  # the swing that was cut short by a blocked foot
         self._reaimed = None  # the last step re-aimed by the step adjustment
         self.blocked_swings = 0
-        self._waited = 0.0  # s the current landing has been delayed
         self.quick_left = 0  # steps still to take with the recovery timing
         self.err_f = np.zeros(2)  # low-passed DCM error
         self.recovering = False
         self.steps: list[gait.Step] = []
         self.c = np.zeros(2)
-        self._quick_ss = None  # the quick steps' single support after a large push (None: ``recover_ss_time``)
-        self.lean = np.zeros(2)  # the commanded CoM's (low-passed) lean up a slope
         self._planned_target = None
         self.impulse = ImpulseObserver(self.kin.mass, params.period, params.recover_impulse_window,
                                        params.recover_impulse)  # (for ``recover_push_wait``)
@@ -326,7 +304,6 @@ class WalkingController:
                 self.feet[s][2] = float(np.mean([self.feet[f][2] for f in self.foot_sides]))
         self.ground = float(np.mean([self.feet[s][2] for s in SIDES]))
         self.normal = {s: np.array([0.0, 0.0, 1.0]) for s in SIDES}  # ground normal under each planted foot
-        self.landed = {s: -1.0 for s in SIDES}  # time of each foot's last touchdown
         self.sole_tilt = {s: np.zeros(2) for s in SIDES}  # the sole admittance's (roll, pitch) of each commanded sole
         self.pelvis_height = st.pelvis[2] - self.ground - self.p.pelvis_drop
         self.com_height = st.com[2] - self.ground - self.p.pelvis_drop
@@ -427,7 +404,7 @@ class WalkingController:
             zmp = self._stance_zmp(feet, stance_side)
             fast = quick > 0
             quick -= 1
-            ss, ds = (self._quick_ss or p.recover_ss_time, p.recover_ds_time) if fast else (tm.ss_time, tm.ds_time)
+            ss, ds = (p.recover_ss_time, p.recover_ds_time) if fast else (tm.ss_time, tm.ds_time)
             if stance_side in self.stump:  # on a point the CoM cannot be held: a short single support
                 ss = min(ss, p.amputee_stump_ss_time)
             elif p.short_step_ss_time and not fast and np.hypot(*(end[:2] - start[:2])) < p.short_step_travel and \
@@ -499,20 +476,12 @@ class WalkingController:
         """The planted foot's frame on its adopted ground: the ground's tilt after the foot's yaw."""
         return tilt_matrix(self.normal[side]) @ yaw_matrix(self.feet[side][3])
 
-    def _measured_normal(self, side: str) -> np.ndarray:
-        n = np.array(self.state.soles[side][1][:, 2], float)
-        if not self.p.adopt_terrain or side in self.stump:
-            return np.array([0.0, 0.0, 1.0])
-        return n if np.arccos(np.clip(n[2], -1.0, 1.0)) > self.p.terrain_deadband else np.array([0.0, 0.0, 1.0])
-
     def _touchdown(self, step: gait.Step, replan: bool = True) -> None:
         # the plan lives in the estimator's frame: both feet where leg odometry puts them now (the landed foot's
         # real landing error, the stance foot's slip), so the CoM reference and its estimate compare like with like
-        self.landed[step.side] = self.time
         if self.p.measured_feet:
             for s in SIDES:
                 self.feet[s] = self._measured_foot(s)
-                self.normal[s] = self._measured_normal(s)
         else:
             self.feet[step.side] = step.end.copy()
         if self.p.sole_admittance and self.p.sole_admittance_plan and step.normal_end is not None and \
@@ -571,9 +540,6 @@ class WalkingController:
             self._released = new
         self._reaimed = new
         self.recoveries += 1
-        sagittal = float((R.T @ (xi - xi_ref))[0])
-        if p.recover_push_ss_time is not None and reset:
-            self._quick_ss = p.recover_push_ss_time if sagittal > p.recover_push_error else None
         self.quick_left = p.recover_steps + 1
         zmp_now = gait.sample(self.knots, np.array([t]))[0]
         self._plan(step.side, new.t_lift, zmp_now, t, first=new, quick=p.recover_steps)
@@ -633,21 +599,6 @@ class WalkingController:
         self.blocked_swings += 1
         zmp_now = gait.sample(self.knots, np.array([t]))[0]
         self._plan(step.side, new.t_lift, zmp_now, t, first=new, quick=self.quick_left)
-
-    def _delay_landing(self, step: gait.Step) -> None:
-        """The planned landing came but the swing foot's F/T feels no ground: keep reaching down (1.5 cm further per
-        tick) for up to ``late_touchdown_wait`` before the other foot may lift; the rest of the timeline waits too."""
-        p = self.p
-        dt = p.period
-        end = step.end.copy()
-        end[2] -= 0.015
-        new = gait.retarget(step, self.time - dt, end, self.time + dt, p.timing.swing_height, p.timing.lift_fraction)
-        new.t_lift, new.t_land = self.time - dt, self.time + dt
-        if self._released is step:
-            self._released = new
-        self.steps[0] = new
-        self._waited += dt
-        self._shift_timeline(dt)
 
     def _shift_timeline(self, shift: float) -> None:
         """Steps after the current one move by ``shift`` in time; the ZMP reference is rebuilt on their footholds."""
@@ -712,7 +663,6 @@ class WalkingController:
                     self._swing_blocked(swinging)
         if self.mode == "stand" and self._wants_to_walk() and len(self._stump_down) == len(self.stump):
             self._begin_walking()
-        self.lean += p.slope_lean_filter * (self._slope_lean() - self.lean)
         if p.sole_admittance:
             self._sole_admittance(prop, st, swinging)
             if p.sole_admittance_plan and swinging is not None and swinging.side in self.foot_sides and \
@@ -736,7 +686,7 @@ class WalkingController:
         self._observe_impulse(prop, st)
         if p.recover and self.mode == "walk" and self.steps and not captured:
             w = np.sqrt(GRAVITY / self.com_height)
-            err = st.com[:2] + st.com_velocity[:2] / w - (self.pc.x[0] + self.pc.x[1] / w + self.lean)
+            err = st.com[:2] + st.com_velocity[:2] / w - (self.pc.x[0] + self.pc.x[1] / w)
             self.err_f += p.recover_filter * (err - self.err_f)
             lateral = p.recover_threshold if p.recover_threshold_lateral is None else p.recover_threshold_lateral
             local = rot(self._mean_yaw()).T @ self.err_f  # sagittal, lateral
@@ -746,7 +696,7 @@ class WalkingController:
                 self.steps[0].t_land - self.time < p.recover_again_time  # re-aimed already, landing soon
             if size > p.recover_threshold and not fresh and not self._push_growing():
                 if not again:  # (a swing re-aimed already and landing soon counts as too late, as in ``_recover``)
-                    self._recover(st, w, reset=p.recover_reset_always or not self.recovering)
+                    self._recover(st, w, reset=not self.recovering)
                 self.recovering = True
             elif size < 0.5 * p.recover_threshold:
                 self.recovering = False
@@ -760,12 +710,6 @@ class WalkingController:
         # step events at the end of this tick
         while self.steps and self.steps[0].t_land <= self.time + 1e-9:
             step = self.steps[0]
-            if p.late_touchdown_wait > 0 and step.side in self.foot_sides and not st.contact.get(step.side) and \
-                    (self.quick_left or not p.late_touchdown_recovery_only) and \
-                    self._waited < p.late_touchdown_wait:
-                self._delay_landing(step)
-                break
-            self._waited = 0.0
             self._touchdown(step)
         if self.mode == "walk" and not self.steps and self.time >= self.knots[-2, 0]:
             self.mode = "stand"
@@ -798,21 +742,12 @@ class WalkingController:
         for s in self.sides:
             if swing is not None and s == swing.side:
                 pose = gait.swing_pose(swing, t, p.timing.swing_height, p.timing.lift_fraction)
-                if p.touchdown_depth:  # reach slightly into the ground at the end so the foot lands on time
-                    phase = (t - swing.t_lift) / (swing.t_land - swing.t_lift)
-                    pose = pose.copy()
-                    pose[2] -= p.touchdown_depth * gait.minimum_jerk((phase - 0.6) / 0.4)[0]
                 phase = min(max((t - swing.t_lift) / (swing.t_land - swing.t_lift), 0.0), 1.0)
                 n0 = swing.normal_start if swing.normal_start is not None else np.array([0.0, 0.0, 1.0])
                 n1 = swing.normal_end if swing.normal_end is not None else np.array([0.0, 0.0, 1.0])
                 normal = (1 - phase) * n0 + phase * n1
             else:
                 pose = self.feet[s]
-                if t - self.landed[s] < p.land_compliance_time and self.state is not None:
-                    # the soft ankle lets the sole settle: follow the measured attitude and height
-                    m = self._measured_foot(s)
-                    self.feet[s][2] = m[2]
-                    self.normal[s] = self._measured_normal(s)
                 normal = self.normal[s]
             R_sole = tilt_matrix(normal) @ yaw_matrix(pose[3])
             if p.sole_admittance and s in self.foot_sides:
@@ -828,7 +763,7 @@ class WalkingController:
         com_cmd = self.c.copy()
         if p.dcm_gain:
             w = np.sqrt(GRAVITY / self.com_height)
-            xi_ref = self.pc.x[0] + self.pc.x[1] / w + self.lean
+            xi_ref = self.pc.x[0] + self.pc.x[1] / w
             xi_est = st.com[:2] + st.com_velocity[:2] / w
             self.dcm_error = xi_est - xi_ref
             gain = p.amputee_dcm_gain if (self.stump and self.mode == "walk" and p.amputee_dcm_gain is not None) \
@@ -836,7 +771,6 @@ class WalkingController:
             shift = gain * self.dcm_error
             n = np.hypot(*shift)
             com_cmd -= shift * min(1.0, p.dcm_feedback_max / max(n, 1e-9))
-        com_cmd += self.lean
         height = self.pelvis_height
         if p.pelvis_drop_time > 0:  # lowered gradually from the initial height
             height += p.pelvis_drop * (1.0 - gait.minimum_jerk(t / p.pelvis_drop_time)[0])
@@ -859,31 +793,7 @@ class WalkingController:
         if swing is not None and p.swing_inertia_ff and swing.side in self.foot_sides:
             tau += p.swing_inertia_ff * self._swing_inertia(swing, t)
         kd = self.kd_swing[swing.side] if swing is not None else self.kd
-        kp = self.kp
-        soft = [s for s in self.foot_sides if t - self.landed[s] < p.land_compliance_time and not (swing and swing.side == s)]
-        if soft and p.land_ankle_gain != 1.0:
-            kp = kp.copy()
-            for s in soft:
-                for j in ("AnklePitch", "AnkleRoll"):
-                    kp[self.joints.index(s + j)] *= p.land_ankle_gain
-        return JointCommand(q=q, dq=dq, tau=tau, kp=kp, kd=kd, period=p.period)
-
-    def ground_gradient(self) -> np.ndarray:
-        """The ground's rise per run (∂z/∂x, ∂z/∂y) under the feet: the mean of the adopted normals, clipped."""
-        n = np.mean([self.normal[s] for s in self.foot_sides], axis=0) if self.foot_sides else np.array([0, 0, 1.0])
-        g = -n[:2] / max(n[2], 1e-6)
-        size = np.hypot(*g)
-        return g * min(1.0, self.p.slope_max / max(size, 1e-9))
-
-    def _slope_lean(self) -> np.ndarray:
-        """The commanded CoM's shift up a slope (zero on level ground, or when ``slope_lean`` is off)."""
-        p = self.p
-        if not (p.slope_lean or p.slope_lean_down):
-            return np.zeros(2)
-        g = self.ground_gradient()
-        forward = rot(self._mean_yaw())[:, 0]
-        gain = p.slope_lean if np.dot(g, forward) >= 0 else p.slope_lean_down
-        return gain * g
+        return JointCommand(q=q, dq=dq, tau=tau, kp=self.kp, kd=kd, period=p.period)
 
     def _zmp_split(self, swing) -> tuple[dict, dict]:
         """The preview's ZMP split between the loaded feet: each foot's share of the weight and its centre of pressure
