@@ -190,6 +190,13 @@ class WalkParams:
     # off the stump point, where a point contact cannot put it)
     amputee_dcm_gain: float | None = 1.0  # the DCM feedback gain of an amputee walking (None: ``dcm_gain``; standing
     # it is ``dcm_gain``: 1.0 standing rocked the weight off the stump)
+    # the capture predicts the DCM at the landing as u + (ξ − u) e^{κωT}, κ = ``amputee_capture_omega``: on the stump
+    # the measured DCM diverges slower than the LIPM's about the contact point (over the swing's last 0.24 s it grew
+    # by 1.6× sagittally and 2.0× laterally where e^{ωT} = 2.1; the hips' momentum holds it back), and e^{ωT}
+    # amplified each DCM error into a foothold that the foot chased and then lost (the target retreating late in the
+    # swing). κ 0.6 (seeds 0–9 / 10–29): 0 / 0 falls, 3.44 / 3.40 m, 1 / 7 catch steps; 1.0 (before): 0 / 1 falls,
+    # 3.23 / 3.08 m, 22 / 38 catch steps; 0.8: 3.26 m, 9; 0.4: 3.35 m, 3; 0.2: 3.33 m
+    amputee_capture_omega: float = 0.6
 
 
 @dataclass
@@ -605,7 +612,7 @@ class WalkingController:
         u = st.soles[stance][0][:2]  # the stump's contact point now (it rolls)
         f = self.feet[stance]
         xi = self._capture_dcm(st, w)
-        target = u + (xi - u) * np.exp(w * T) - (self._plan_dcm(step.t_land, w) - step.end[:2])
+        target = u + (xi - u) * np.exp(p.amputee_capture_omega * w * T) - (self._plan_dcm(step.t_land, w) - step.end[:2])
         R = rot(f[3])
         sgn = 1.0 if step.side == "left" else -1.0
         local = R.T @ (target - f[:2])
