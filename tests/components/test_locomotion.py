@@ -208,6 +208,16 @@ def test_zmp_knots_hold_the_stance_foot_and_end_between_the_feet():
     np.testing.assert_allclose(z[6:], [[0.15, 0.0]] * 2)
 
 
+def test_zmp_knots_stop_the_double_support_short_and_jump_onto_the_stance_at_the_lift():
+    st = gait.Step("right", np.zeros(4), np.array([0.3, -0.1, 0.0, 0.0]), np.array([0.0, 0.1]), 1.0, 1.7,
+                   ds_end=np.array([0.0, 0.05]))
+    knots = gait.zmp_knots(0.5, np.zeros(2), [st], np.array([0.15, 0.0]), 0.4)
+    z = gait.sample(knots, np.array([0.5, 0.75, 1.0 - 1e-3, 1.0, 1.35]))
+    np.testing.assert_allclose(z[1], [0, 0.025], atol=1e-4)  # halfway to where the double support stops
+    np.testing.assert_allclose(z[2], [0, 0.05])
+    np.testing.assert_allclose(z[3:], [[0, 0.1]] * 2)  # on the stance from the lift on
+
+
 def test_swing_pose_leaves_and_lands_vertically_at_its_footholds():
     st = gait.Step("left", np.array([0.0, 0.1, 0.0, 0.0]), np.array([0.3, 0.12, 0.02, 0.3]), np.zeros(2), 1.0, 1.7)
     a, b = gait.swing_pose(st, 1.0, 0.08), gait.swing_pose(st, 1.7, 0.08)

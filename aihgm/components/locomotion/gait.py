@@ -40,6 +40,8 @@ class Step:
     normal_end: np.ndarray | None = None  # ground normal expected at the foothold
     stance_end: np.ndarray | None = None  # (x, y) where the ZMP is at the landing, moving linearly from ``stance``
     # over the single support (None: held at ``stance``)
+    ds_end: np.ndarray | None = None  # (x, y) where the double support before the step brings the ZMP, from where it
+    # jumps to ``stance`` at the lift (None: ``stance``)
 
 
 def retarget(step: Step, t: float, end, t_land: float, height: float, lift_fraction: float = 0.15) -> Step:
@@ -52,7 +54,7 @@ def retarget(step: Step, t: float, end, t_land: float, height: float, lift_fract
     end = np.array(end, float)
     if t <= step.t_lift:
         return Step(step.side, step.start, end, step.stance, step.t_lift, t_land, step.v0, step.airborne,
-                    step.normal_start, step.normal_end, step.stance_end)
+                    step.normal_start, step.normal_end, step.stance_end, step.ds_end)
     dt = 1e-3
     here = swing_pose(step, t, height, lift_fraction)
     before = swing_pose(step, t - dt, height, lift_fraction)
@@ -63,7 +65,7 @@ def retarget(step: Step, t: float, end, t_land: float, height: float, lift_fract
         a = min(max((t - step.t_lift) / (step.t_land - step.t_lift), 0.0), 1.0)
         stance = (1 - a) * np.asarray(step.stance) + a * np.asarray(step.stance_end)
     return Step(step.side, here, end, stance, t, t_land, v[[0, 1, 3]], True, step.normal_start, step.normal_end,
-                step.stance_end)
+                step.stance_end)  # (in the air: its double support is over)
 
 
 def minimum_jerk(s):
@@ -124,6 +126,8 @@ def zmp_knots(t0: float, zmp_now, steps: list[Step], final_midpoint, end_time: f
     t = t0
     for st in steps:
         if st.t_lift > t + 1e-9:
+            if st.ds_end is not None:  # the double support stops short; the ZMP jumps onto the stance at the lift
+                knots.append((st.t_lift - 1e-3, *st.ds_end[:2]))
             knots.append((st.t_lift, *st.stance[:2]))
         knots.append((st.t_land, *(st.stance if st.stance_end is None else st.stance_end)[:2]))
         t = st.t_land

@@ -197,6 +197,14 @@ class WalkParams:
     # swing). κ 0.6 (seeds 0–9 / 10–29): 0 / 0 falls, 3.44 / 3.40 m, 1 / 7 catch steps; 1.0 (before): 0 / 1 falls,
     # 3.23 / 3.08 m, 22 / 38 catch steps; 0.8: 3.26 m, 9; 0.4: 3.35 m, 3; 0.2: 3.33 m
     amputee_capture_omega: float = 0.6
+    # the double support onto the stump takes the planned ZMP this fraction of the way from the foot's stance ZMP to
+    # the stump, jumping onto the stump at the lift (1: all the way): the DCM at the foot's lift stays farther from
+    # the stump, so the capture lands the foot less far inside its nominal foothold. 0.5 (seeds 0–9 / 10–29): 0 / 0
+    # falls, the final |y| 0.21 / 0.21 m against 0.55 / 0.57, but 3.27 / 3.25 m against 3.44 / 3.40; 0.85 / 0.7 /
+    # 0.6 / 0.4: 0 / 0 / 0 / 1 falls, |y| 0.45 / 0.37 / 0.28 / 0.15 m, 3.39 / 3.33 / 3.29 / 3.15 m; only across the
+    # foot's heading 0.5 / 0.6: 3 / 1 falls; 0.5 with the ZMP roll centre 0.03 m 0 falls, |y| 0.09, 3.45 m (0–9) but
+    # 5 falls (10–29); with 0.13 m steps 4 falls, foot stance 0.8 s 3, stump stance 0.4 s 4+
+    amputee_ds_reach: float = 1.0
 
 
 @dataclass
@@ -445,8 +453,15 @@ class WalkingController:
                 roll = rot(feet[stance_side][3]) @ np.array([p.amputee_zmp_roll, 0.0])
                 mid = zmp + rot(feet[stance_side][3]) @ np.array([p.amputee_zmp_roll_centre, 0.0])
                 zmp, zmp_end = mid - roll, mid + roll
+            ds_end = None
+            if stance_side in self.stump and p.amputee_ds_reach < 1.0 and self.foot_sides:
+                f = self.foot_sides[0]  # from the foot's stance ZMP at its end (the roll's toe end)
+                z_f = self._stance_zmp(feet, f)
+                if p.amputee_zmp_roll:
+                    z_f = z_f + rot(feet[f][3]) @ np.array([p.amputee_zmp_roll_centre + p.amputee_zmp_roll, 0.0])
+                ds_end = z_f + p.amputee_ds_reach * (zmp - z_f)
             steps.append(gait.Step(swing, start, end, zmp, t, t + ss, normal_start=normals[swing].copy(), normal_end=n.copy(),
-                                   stance_end=zmp_end))
+                                   stance_end=zmp_end, ds_end=ds_end))
             feet[swing] = end
             normals[swing] = n
             stance_side = swing
