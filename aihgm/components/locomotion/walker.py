@@ -205,6 +205,13 @@ class WalkParams:
     # foot's heading 0.5 / 0.6: 3 / 1 falls; 0.5 with the ZMP roll centre 0.03 m 0 falls, |y| 0.09, 3.45 m (0–9) but
     # 5 falls (10–29); with 0.13 m steps 4 falls, foot stance 0.8 s 3, stump stance 0.4 s 4+
     amputee_ds_reach: float = 1.0
+    # the capture moves the foot only this fraction of the way along the stump's heading from the planner's foothold
+    # (next_footstep from the stump) to the capture point, the whole way across it: the foot's ankle takes the rest
+    # of a sagittal DCM error in its 0.9 s stance (the sole is long; across it, narrow). 0.8 (seeds 0–9 / 10–29 /
+    # 30–59): 0 / 0 / 0 falls, 3.51 / 3.51 / 3.55 m, 11 / 22 / 36 catch steps; 1.0 (before): 0 / 0 / 1 falls, 3.44 /
+    # 3.40 / 3.36 m, 1 / 7 / 16 catch steps; 0.7 / 0.6 / 0.4: 0 / 0 / 0 falls (0–9), 3.50 / 3.56 / 3.44 m (0.6: 1 fall,
+    # 3.59 m on 10–29); 0.8 across as well 0 falls, 3.41 m; across only 0.8 0 falls, 3.28 m
+    amputee_capture_sagittal: float = 0.8
 
 
 @dataclass
@@ -630,6 +637,9 @@ class WalkingController:
         target = u + (xi - u) * np.exp(p.amputee_capture_omega * w * T) - (self._plan_dcm(step.t_land, w) - step.end[:2])
         R = rot(f[3])
         sgn = 1.0 if step.side == "left" else -1.0
+        if p.amputee_capture_sagittal != 1.0:  # part of the way along the stump's heading
+            nominal = next_footstep(self._foothold(stance), self.target, self.heading, p.limits)[0].xy
+            target = nominal + R @ (np.array([p.amputee_capture_sagittal, 1.0]) * (R.T @ (target - nominal)))
         local = R.T @ (target - f[:2])
         local[0] = np.clip(local[0], -p.reach_backward, p.reach_forward)
         local[1] = sgn * np.clip(sgn * local[1], p.reach_width_min, p.reach_width_max)
