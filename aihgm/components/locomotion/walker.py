@@ -203,7 +203,8 @@ class WalkParams:
     # falls, the final |y| 0.21 / 0.21 m against 0.55 / 0.57, but 3.27 / 3.25 m against 3.44 / 3.40; 0.85 / 0.7 /
     # 0.6 / 0.4: 0 / 0 / 0 / 1 falls, |y| 0.45 / 0.37 / 0.28 / 0.15 m, 3.39 / 3.33 / 3.29 / 3.15 m; only across the
     # foot's heading 0.5 / 0.6: 3 / 1 falls; 0.5 with the ZMP roll centre 0.03 m 0 falls, |y| 0.09, 3.45 m (0–9) but
-    # 5 falls (10–29); with 0.13 m steps 4 falls, foot stance 0.8 s 3, stump stance 0.4 s 4+
+    # 5 falls (10–29); with 0.13 m steps 4 falls, foot stance 0.8 s 3, stump stance 0.4 s 4+ (all these with
+    # ``amputee_capture_sagittal`` 1.0; with 0.8: 0.5 0 falls, |y| 0.27 m, 3.26 m against 0.58 m, 3.51 m)
     amputee_ds_reach: float = 1.0
     # the capture moves the foot only this fraction of the way along the stump's heading from the planner's foothold
     # (next_footstep from the stump) to the capture point, the whole way across it: the foot's ankle takes the rest
