@@ -548,3 +548,26 @@ def test_impulse_observer_sees_a_push_grow_and_only_a_push():
     assert any(growing[10:13])  # while it grows
     assert not any(growing[15:])  # later than the wait after it was first seen
     assert obs.impulse[0] == pytest.approx(0.0, abs=10.0)  # the window has passed the push
+
+
+@pytest.mark.parametrize("sink, snapped", [(0.01, True), (0.05, False)])
+def test_estimator_lands_the_foot_on_its_old_ground_after_the_stump_alone_carried_it(sink, snapped):
+    """A stump sinks under load, so the height it hands on to the foot landing after it is off by the sink; the
+    foot's new anchor takes the height of the ground the foot last stood on where that is within ``ground_snap``
+    (no ratchet cycle by cycle), and keeps its kinematic height beyond it (a real step)."""
+    from types import SimpleNamespace
+    from aihgm.components.locomotion.estimator import BaseEstimator
+
+    joints = tuple(n for n in JOINT_NAMES if n != "rightAnkleRoll")
+    est = BaseEstimator(RobotKinematics(joints))
+    q = np.array([NOMINAL_POSE[n] for n in joints])
+    prop = SimpleNamespace(q=q, dq=np.zeros(len(q)), pelvis_orientation=np.array([1.0, 0.0, 0.0, 0.0]),
+                           pelvis_gyro=np.zeros(3), foot_force={"left": np.array([0.0, 0.0, -400.0])})
+    ground = est.initialise(prop).anchors["left"][2]
+    est.contact["right"], est.anchors["right"] = True, None  # the stump down
+    est.update(prop)
+    lifted = SimpleNamespace(**{**prop.__dict__, "foot_force": {"left": np.zeros(3)}})
+    assert est.update(lifted).anchors["left"] is None  # the stump alone
+    est.anchors["right"][2] += sink  # the stump's point has sunk: the estimate from it is too high
+    landed = est.update(prop).anchors["left"][2]
+    assert landed == pytest.approx(ground if snapped else ground + sink, abs=1e-9)

@@ -7,7 +7,8 @@
 * Position (leg odometry): a foot that comes into contact is anchored where kinematics put it at that instant;
   while anchored, pelvis = anchor − R·r_sole(q), with r_sole the sole centre relative to the pelvis from forward
   kinematics. With both feet down the two estimates are averaged, weighted by load.
-* A stump's contact point rolls with it: its anchor moves by dθ × (0, 0, r) as the shank turns by dθ.
+* A stump's contact point rolls with it: its anchor moves by dθ × (0, 0, r) as the shank turns by dθ. It sinks
+  under load, so a foot landing after the stump alone carried the robot takes the height of its last ground plane.
 * Velocity: the anchored feet do not move, J_sole [v_pelvis; ω; q̇] = 0, solved (least squares over the loaded
   feet) for the pelvis' linear velocity given ω from the gyro; the CoM velocity is then J_com [v; ω; q̇].
 
@@ -40,7 +41,7 @@ class BaseState:
 
 class BaseEstimator:
     def __init__(self, kin: RobotKinematics, start_pelvis=(0.0, 0.0, 1.0), contact_load: float = 120.0,
-                 release_load: float = 60.0, stump_height: float = 0.02):
+                 release_load: float = 60.0, stump_height: float = 0.02, ground_snap: float = 0.03):
         self.kin = kin
         self.stump_height = stump_height  # m, above the anchored foot's ground at which a stump may touch down
         self._shank = {s: None for s in kin.stump}  # the stump's shank attitude at the last update (rolling)
@@ -53,6 +54,8 @@ class BaseEstimator:
         self._v = np.zeros(kin.model.nv)
         self._momentum_data = kin.model.createData()  # (its own, for ``angular_momentum``)
         self.state: BaseState | None = None
+        self._ground = None  # (point, normal) of the ground a sensed foot last stood on
+        self.ground_snap = ground_snap
 
     def initialise(self, prop, pelvis_xy=(0.0, 0.0)) -> BaseState:
         """Start on both feet: the pelvis at ``pelvis_xy`` and a height such that the lowest sole is at z = 0."""
@@ -66,6 +69,19 @@ class BaseEstimator:
             self.anchors[s] = self.pelvis + rel[s][0] if down else None
             self.contact[s] = down
         return self.update(prop)
+
+    def _snap_to_ground(self, side: str) -> None:
+        """A sensed foot landing while only a stump carried the estimate takes its height from the ground its foot
+        last stood on (the plane through that sole), where kinematics put it within ``ground_snap`` of it: the
+        stump's point contact sinks under load, and chaining its height foot to stump to foot ratchets the estimate up
+        by that sink every cycle (≈ 1 cm per cycle: 15 cm in 24 s of walking, measured)."""
+        if self._ground is None:
+            return
+        a, n = self._ground
+        x, y, z = self.anchors[side]
+        plane = a[2] - (n[0] * (x - a[0]) + n[1] * (y - a[1])) / n[2]
+        if abs(z - plane) < self.ground_snap:
+            self.anchors[side][2] = plane
 
     def angular_momentum(self) -> np.ndarray:
         """The centroidal angular momentum L (world frame, kg·m²/s) of the last update's configuration and velocity."""
@@ -125,8 +141,14 @@ class BaseEstimator:
         for s in SIDES:
             if self.contact[s] and self.anchors[s] is None:
                 self.anchors[s] = pelvis + rel[s][0]
+                if s in prop.foot_force and any(self.anchors[f] is not None for f in kin.stump) and \
+                        not any(self.anchors[f] is not None for f in ref if f != s):
+                    self._snap_to_ground(s)
             elif not self.contact[s]:
                 self.anchors[s] = None
+        for s in SIDES:  # the ground a sensed foot stands on: (sole centre, sole normal)
+            if s in prop.foot_force and self.anchors[s] is not None:
+                self._ground = (self.anchors[s].copy(), rel[s][1][:, 2].copy())
         self.pelvis = pelvis
         # velocities from the stance constraint
         omega = np.asarray(prop.pelvis_gyro, float)
