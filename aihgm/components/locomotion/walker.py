@@ -171,28 +171,16 @@ class WalkParams:
     # off the stump point, where a point contact cannot put it)
     amputee_dcm_gain: float | None = 1.0  # the DCM feedback gain of an amputee walking (None: ``dcm_gain``; standing
     # it is ``dcm_gain``: 1.0 standing rocked the weight off the stump)
-    # the capture predicts the DCM at the landing as u + (ξ − u) e^{κωT}, κ = ``amputee_capture_omega``: on the stump
-    # the measured DCM diverges slower than the LIPM's about the contact point (over the swing's last 0.24 s it grew
-    # by 1.6× sagittally and 2.0× laterally where e^{ωT} = 2.1; the hips' momentum holds it back), and e^{ωT}
-    # amplified each DCM error into a foothold that the foot chased and then lost (the target retreating late in the
-    # swing). κ 0.6 (seeds 0–9 / 10–29): 0 / 0 falls, 3.44 / 3.40 m, 1 / 7 catch steps; 1.0 (before): 0 / 1 falls,
-    # 3.23 / 3.08 m, 22 / 38 catch steps; 0.8: 3.26 m, 9; 0.4: 3.35 m, 3; 0.2: 3.33 m
+    # the capture predicts the DCM at the landing as u + (ξ − u) e^{κωT}: on the stump the measured DCM diverges
+    # slower than the LIPM's about the contact point (1.6× sagittally, 2.0× laterally over the swing's last 0.24 s,
+    # where e^{ωT} = 2.1), and the full e^{ωT} made footholds the foot chased and lost (counts: ``walk_notes.md``)
     amputee_capture_omega: float = 0.6
-    # the double support onto the stump takes the planned ZMP this fraction of the way from the foot's stance ZMP to
-    # the stump, jumping onto the stump at the lift (1: all the way): the DCM at the foot's lift stays farther from
-    # the stump, so the capture lands the foot less far inside its nominal foothold. 0.5 (seeds 0–9 / 10–29): 0 / 0
-    # falls, the final |y| 0.21 / 0.21 m against 0.55 / 0.57, but 3.27 / 3.25 m against 3.44 / 3.40; 0.85 / 0.7 /
-    # 0.6 / 0.4: 0 / 0 / 0 / 1 falls, |y| 0.45 / 0.37 / 0.28 / 0.15 m, 3.39 / 3.33 / 3.29 / 3.15 m; only across the
-    # foot's heading 0.5 / 0.6: 3 / 1 falls; 0.5 with the ZMP roll centre 0.03 m 0 falls, |y| 0.09, 3.45 m (0–9) but
-    # 5 falls (10–29); with 0.13 m steps 4 falls, foot stance 0.8 s 3, stump stance 0.4 s 4+ (all these with
-    # ``amputee_capture_sagittal`` 1.0; with 0.8: 0.5 0 falls, |y| 0.27 m, 3.26 m against 0.58 m, 3.51 m)
+    # the double support onto the stump takes the ZMP this fraction of the way from the foot's stance ZMP to the
+    # stump, jumping onto it at the lift (1: all the way; 0.5 removes most of the drift toward the stump but walks
+    # 0.2 m less in 22 s)
     amputee_ds_reach: float = 1.0
-    # the capture moves the foot only this fraction of the way along the stump's heading from the planner's foothold
-    # (next_footstep from the stump) to the capture point, the whole way across it: the foot's ankle takes the rest
-    # of a sagittal DCM error in its 0.9 s stance (the sole is long; across it, narrow). 0.8 (seeds 0–9 / 10–29 /
-    # 30–59): 0 / 0 / 0 falls, 3.51 / 3.51 / 3.55 m, 11 / 22 / 36 catch steps; 1.0 (before): 0 / 0 / 1 falls, 3.44 /
-    # 3.40 / 3.36 m, 1 / 7 / 16 catch steps; 0.7 / 0.6 / 0.4: 0 / 0 / 0 falls (0–9), 3.50 / 3.56 / 3.44 m (0.6: 1 fall,
-    # 3.59 m on 10–29); 0.8 across as well 0 falls, 3.41 m; across only 0.8 0 falls, 3.28 m
+    # the capture moves the foot this fraction of the way along the stump's heading from the planner's foothold to
+    # the capture point (the whole way across it): the foot's long sole takes the rest in its 0.9 s stance
     amputee_capture_sagittal: float = 0.8
 
 
