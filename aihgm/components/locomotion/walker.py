@@ -36,7 +36,7 @@ from aihgm.components.locomotion.footsteps import Foothold, StepLimits, next_foo
 from aihgm.components.locomotion.impulse import ImpulseObserver
 from aihgm.components.locomotion.leg_ik import SIDES, LegIK, RobotKinematics, rpy_matrix, yaw_matrix
 from aihgm.components.locomotion.preview import GRAVITY, DCMPlanTracker, PreviewController
-from aihgm.components.locomotion.sole import admit_sole_tilt, sole_cop
+from aihgm.components.locomotion.sole import SOLE_MAX, SOLE_MIN, admit_sole_tilt, sole_cop
 from aihgm.components.locomotion.wbik import WholeBodyIK
 
 
@@ -84,6 +84,14 @@ class WalkParams:
     recover_push_wait: float = 0.08  # s (push sweep from behind 23 → 32/54, front 40 → 39/54)
     recover_impulse: float = 45.0  # N·s
     recover_impulse_window: float = 0.2  # s
+    # the catch's DCM prediction ξ_T = u + (ξ − u) e^{ωT} about u moved this fraction of the way from the planned stance
+    # ZMP to the stance sole's measured CoP (F/T, clipped to the sole): pushed, the stiff ankle holds the CoP at the
+    # toe (or heel), so the DCM diverges about it, slower than about the sole centre (0: the planned ZMP)
+    recover_cop_weight: float = 0.0
+    # the catch's DCM gives back the CoM velocity that the centroidal angular momentum borrows (a fast swing leg):
+    # ξ = c + (ċ + (L_y, −L_x) / (m h)) / ω, as the amputee's capture (``amputee_capture_momentum``)
+    recover_momentum: bool = False
+    recover_share: float = 1.0  # the catch foothold moves this share of the way from the planned one to ξ_T − b
     reach_forward: float = 0.55  # m, reachable foothold relative to the stance foot (its frame)
     reach_backward: float = 0.40
     reach_width_min: float = 0.17  # no leg crossing
@@ -91,6 +99,11 @@ class WalkParams:
     ik_iterations: int = 2
     zmp_inward: float = 0.03  # m, single-support ZMP reference shifted from the sole centre toward the other foot
     zmp_forward: float = 0.0  # m, ... and forward
+    # heel to toe (two feet): in single support the planned ZMP rolls along the stance sole from ``zmp_roll`` × L
+    # behind its centre to as far ahead, L the step's length (the new foothold ahead of the stance foot, its frame),
+    # the roll clipped at ``zmp_roll_max`` (0: held at the centre)
+    zmp_roll: float = 0.0
+    zmp_roll_max: float = 0.06  # m
     leg_damping: tuple = (("HipYaw", 40.0), ("HipRoll", 150.0), ("HipPitch", 150.0), ("KneePitch", 70.0))  # N·m·s/rad
     early_touchdown: bool = True  # a swing foot's F/T contact late in the swing ends the step at once
     early_touchdown_phase: float = 0.9  # of the swing, from which a contact counts as the landing
@@ -227,6 +240,16 @@ def plane_height(point, normal, x: float, y: float) -> float:
     return point[2] - (normal[0] * (x - point[0]) + normal[1] * (y - point[1])) / normal[2]
 
 
+def heel_to_toe(zmp, stance, foothold, gain: float, limit: float) -> tuple[np.ndarray, np.ndarray]:
+    """The single-support ZMP's start and end, rolling along the stance sole (yaw ψ) about ``zmp``:
+    zmp ∓ R(ψ) (r, 0), r = clip(gain · max(L, 0), ±limit), L = (R(ψ)ᵀ (foothold − stance))ₓ the step's length ahead of the
+    stance foot (a backward or in-place step keeps the ZMP held)."""
+    R = rot(stance[3])
+    length = float((R.T @ (np.asarray(foothold[:2]) - stance[:2]))[0])
+    roll = R @ np.array([float(np.clip(gain * max(length, 0.0), -limit, limit)), 0.0])
+    return zmp - roll, zmp + roll
+
+
 class WalkingController:
     """Walks the pelvis to ``set_target(x, y, heading)`` and stands there; arms follow ``set_arms``."""
 
@@ -245,7 +268,9 @@ class WalkingController:
                              recover_threshold_lateral=params.amputee_recover_threshold_lateral,
                              recover_ss_time=params.amputee_recover_ss_time,
                              # the amputee keeps the slower turning and timeline of before the walking-speed tuning
-                             recover_max_turn=None, short_step_ss_time=None, early_touchdown_shift_min_travel=0.0)
+                             recover_max_turn=None, short_step_ss_time=None, early_touchdown_shift_min_travel=0.0,
+                             # ... and the catch of before its CoP / momentum / share terms (its distance: 3.0 m)
+                             recover_cop_weight=0.0, recover_momentum=False, recover_share=1.0)
         self.p = params
         self.sides = SIDES  # every leg is placed by the IK (a stump by its end point)
         self.foot_sides = tuple(s for s in SIDES if s not in self.stump)  # legs with a foot (sole pose, F/T)
@@ -438,6 +463,8 @@ class WalkingController:
                 roll = rot(feet[stance_side][3]) @ np.array([p.amputee_zmp_roll, 0.0])
                 mid = zmp + rot(feet[stance_side][3]) @ np.array([p.amputee_zmp_roll_centre, 0.0])
                 zmp, zmp_end = mid - roll, mid + roll
+            elif not self.stump and p.zmp_roll:
+                zmp, zmp_end = heel_to_toe(zmp, feet[stance_side], end, p.zmp_roll, p.zmp_roll_max)
             steps.append(gait.Step(swing, start, end, zmp, t, t + ss, normal_start=normals[swing].copy(), normal_end=n.copy(),
                                    stance_end=zmp_end))
             feet[swing] = end
@@ -542,10 +569,14 @@ class WalkingController:
             return
         stance = other(step.side)
         u = step.stance if step.stance_end is None else (np.asarray(step.stance) + step.stance_end) / 2
+        if p.recover_cop_weight:
+            cop = self._measured_cop(stance, st)
+            if cop is not None:
+                u = u + p.recover_cop_weight * (cop - u)
         f = self.feet[stance]
         R = rot(f[3])
         T = min(step.t_land - t, max(p.recover_swing_left, step.t_lift - t + p.recover_ss_time * 0.6))
-        xi = st.com[:2] + st.com_velocity[:2] / w
+        xi = self._capture_dcm(st, w) if p.recover_momentum else st.com[:2] + st.com_velocity[:2] / w
         xi_ref = self.pc.x[0] + self.pc.x[1] / w
         xi_T = u + (xi - u) * np.exp(w * T)
         # the nominal DCM offset of the planned step (its length and width, the recovery timing that follows)
@@ -553,6 +584,8 @@ class WalkingController:
         sgn = 1.0 if step.side == "left" else -1.0
         b = dcm_offset(float(nominal[0]), abs(float(nominal[1])), w, p.recover_ss_time + p.recover_ds_time, sgn)
         target = xi_T - rot(step.end[3]) @ b
+        if p.recover_share != 1.0:  # the catch takes this share of its move off the planned foothold
+            target = step.end[:2] + p.recover_share * (target - step.end[:2])
         local = R.T @ (target - f[:2])
         local[0] = np.clip(local[0], -p.reach_backward, p.reach_forward)
         local[1] = sgn * np.clip(sgn * local[1], p.reach_width_min, p.reach_width_max)
@@ -562,7 +595,8 @@ class WalkingController:
         if n[2] < 1.0:
             end[2] = plane_height(f, n, end[0], end[1])
         self.last_recovery = dict(t=t, side=step.side, T=T, err=(xi - xi_ref).round(3), nominal=step.end[:2].round(3),
-                                  new=end[:2].round(3), reset=reset)
+                                  new=end[:2].round(3), reset=reset, xi=xi.round(3), u=np.round(u, 3),
+                                  xi_T=xi_T.round(3))
         if reset:
             self.pc.reset(st.com[:2], st.com_velocity[:2])
             self.err_f[:] = 0.0
@@ -577,6 +611,15 @@ class WalkingController:
         self.quick_left = p.recover_steps + 1
         zmp_now = gait.sample(self.knots, np.array([t]))[0]
         self._plan(step.side, new.t_lift, zmp_now, t, first=new, quick=p.recover_steps)
+
+    def _measured_cop(self, side: str, st) -> np.ndarray | None:
+        """A loaded sole's measured CoP (foot F/T, clipped to the sole) in the world's horizontal plane, else None."""
+        prop = self._prop
+        if side not in prop.foot_force or st.load.get(side, 0.0) < self.p.sole_admittance_load:
+            return None
+        local = np.clip(sole_cop(prop.foot_force[side], prop.foot_torque[side]), SOLE_MIN, SOLE_MAX)
+        pos, R = st.soles[side]
+        return (np.asarray(pos, float) + R @ np.array([local[0], local[1], 0.0]))[:2]
 
     def _plan_dcm(self, t0: float, w: float) -> np.ndarray:
         """The DCM of the current ZMP plan at ``t0``: ξ(t0) = ω ∫ e^{−ω(s−t0)} z(s) ds (the bounded solution)."""
@@ -688,7 +731,7 @@ class WalkingController:
             expected = {other(swinging.side): True,
                         swinging.side: self.time > swinging.t_lift + 0.6 * (swinging.t_land - swinging.t_lift)}
         st = self.est.update(prop, expected)
-        self.state = st
+        self.state, self._prop = st, prop
         for s in SIDES:
             self._contact_age[s] = self._contact_age[s] + 1 if st.contact.get(s) else 0
         for s in self.stump:  # the stump's first touchdown from the start pose: its foothold is where it landed
