@@ -278,13 +278,15 @@ def test_retarget_keeps_the_swing_continuous_and_lands_on_the_new_foothold():
     assert early.t_lift == st.t_lift and not early.airborne
 
 
-def _walker_in_single_support(push_velocity=(0.0, 0.0)):
-    """A walker mid-way through its first single support, its estimated CoM velocity offset by ``push_velocity``."""
+def _walker_in_single_support(push_velocity=(0.0, 0.0), **params):
+    """A walker mid-way through its first single support, its estimated CoM velocity offset by ``push_velocity``;
+    the catch's DCM about the planned ZMP (no F/T CoP term) unless ``params`` say otherwise."""
+    from dataclasses import replace
     from types import SimpleNamespace
 
     from aihgm.components.locomotion import WalkingController, WalkParams
 
-    w = WalkingController(tuple(JOINT_NAMES), WalkParams())
+    w = WalkingController(tuple(JOINT_NAMES), replace(WalkParams(), **{"recover_cop_weight": 0.0, **params}))
     prop = SimpleNamespace(q=np.array([NOMINAL_POSE[n] for n in JOINT_NAMES]), dq=np.zeros(len(JOINT_NAMES)),
                            pelvis_orientation=np.array([1.0, 0, 0, 0]), pelvis_gyro=np.zeros(3),
                            foot_force={s: np.array([0.0, 0.0, -680.0]) for s in SIDES})
@@ -295,30 +297,31 @@ def _walker_in_single_support(push_velocity=(0.0, 0.0)):
     w.time = step.t_lift + 0.2
     w.pc.reset(step.stance + np.array([0.0, 0.03 if step.side == "right" else -0.03]))
     st = SimpleNamespace(com=np.array([*w.pc.x[0], 1.0]), com_velocity=np.array([*push_velocity, 0.0]))
-    return w, step, st
+    return w, step, st, prop
 
 
 def test_capture_step_moves_the_foothold_with_the_dcm_and_keeps_the_legs_apart():
-    """u = ξ_T − b: a DCM error Δv/ω at the re-aim moves the foothold by Δv/ω · e^{ωT}, T the time to touchdown."""
-    w0, step0, st0 = _walker_in_single_support()
+    """u = ξ_T − b: a DCM error Δv/ω at the re-aim moves the foothold by ``recover_share`` · Δv/ω · e^{ωT}, T the
+    time to touchdown."""
+    w0, step0, st0, prop = _walker_in_single_support()
     om = np.sqrt(9.81 / w0.com_height)
-    w0._recover(st0, om)
+    w0._recover(prop, st0, om)
     calm = w0.steps[0].end[:2].copy()
-    w, step, st = _walker_in_single_support(push_velocity=(0.3, 0.0))
-    w._recover(st, om)
+    w, step, st, _ = _walker_in_single_support(push_velocity=(0.3, 0.0))
+    w._recover(prop, st, om)
     pushed = w.steps[0]
     T = pushed.t_land - w.time
     assert T <= w.p.recover_swing_left + 1e-9  # the recovery step lands sooner
     stance = w.feet[other_side(pushed.side)]
     shift = rot(stance[3]).T @ (pushed.end[:2] - calm)  # in the stance foot's frame (where the clipping acts)
-    expected = rot(stance[3]).T @ np.array([0.3 / om * np.exp(om * T), 0.0])  # the DCM error carried to touchdown
+    expected = rot(stance[3]).T @ np.array([w.p.recover_share * 0.3 / om * np.exp(om * T), 0.0])  # carried to touchdown
     assert shift[0] == pytest.approx(expected[0], rel=1e-6) and shift[0] > 0.1  # the foothold moves by exactly that
     local = rot(stance[3]).T @ (pushed.end[:2] - stance[:2])
     sgn = 1.0 if pushed.side == "left" else -1.0
     assert sgn * local[1] >= w.p.reach_width_min - 1e-9 and local[0] <= w.p.reach_forward + 1e-9
     # a large error is clipped to what the leg reaches
-    w2, _, st2 = _walker_in_single_support(push_velocity=(3.0, -3.0))
-    w2._recover(st2, om)
+    w2, _, st2, _ = _walker_in_single_support(push_velocity=(3.0, -3.0))
+    w2._recover(prop, st2, om)
     s2 = w2.steps[0]
     local2 = rot(stance[3]).T @ (s2.end[:2] - w2.feet[other_side(s2.side)][:2])
     assert local2[0] == pytest.approx(w2.p.reach_forward)
@@ -326,6 +329,34 @@ def test_capture_step_moves_the_foothold_with_the_dcm_and_keeps_the_legs_apart()
 
 def other_side(side):
     return "right" if side == "left" else "left"
+
+
+def test_catch_step_diverges_about_the_measured_cop():
+    """With ``recover_cop_weight`` k the catch's DCM diverges about u + k (p − u), p the stance sole's measured CoP:
+    a CoP Δ ahead of the planned ZMP moves the catch foothold back by share · k Δ (e^{ωT} − 1)."""
+    from types import SimpleNamespace
+
+    from aihgm.body.valkyrie_table import SOLE_DEPTH
+    from aihgm.components.locomotion.sole import SOLE_CENTRE_X
+
+    footholds = {}
+    for k in (0.0, 0.5):
+        w, step, st, prop = _walker_in_single_support(push_velocity=(0.3, 0.0), recover_cop_weight=k)
+        stance = other_side(step.side)
+        f = np.array([0.0, 0.0, -1300.0])
+        planned = np.asarray(step.stance, float)  # the planned stance ZMP (held over the single support here)
+        toe = rot(w.feet[stance][3]).T @ (planned - w.feet[stance][:2]) + [0.08, 0.0]  # 8 cm ahead of it
+        px, py = toe[0] + SOLE_CENTRE_X, toe[1]
+        prop.foot_torque = {stance: np.cross([px, py, -SOLE_DEPTH], f)}
+        prop.foot_force = {stance: f}
+        st.load = {stance: 1300.0}
+        st.soles = {stance: (np.array([*w.feet[stance][:2], 0.0]), yaw_matrix(w.feet[stance][3]))}
+        om = np.sqrt(9.81 / w.com_height)
+        w._recover(prop, st, om)
+        footholds[k] = (w.steps[0].end[:2], w.steps[0].t_land - w.time, rot(w.feet[stance][3]))
+    (calm, T, R), (cop, _, _) = footholds[0.0], footholds[0.5]
+    back = (R.T @ (calm - cop))[0]
+    assert back == pytest.approx(w.p.recover_share * 0.5 * 0.08 * (np.exp(om * T) - 1.0), rel=1e-3) and back > 0.01
 
 
 def test_tilt_matrix_puts_the_sole_normal_on_the_ground_normal():
@@ -458,12 +489,12 @@ def test_estimator_rolls_the_stump_anchor_with_the_shank():
 
 def test_a_recovery_step_on_a_slope_lands_on_the_stance_foot_ground_plane():
     """On a slope the re-aimed foothold's height follows the stance foot's ground plane (not the old foothold's)."""
-    w, step, st = _walker_in_single_support(push_velocity=(-0.3, 0.0))
+    w, step, st, prop = _walker_in_single_support(push_velocity=(-0.3, 0.0))
     stance = other_side(step.side)
     th = np.deg2rad(5.0)
     w.normal[stance] = np.array([-np.sin(th), 0.0, np.cos(th)])
     om = np.sqrt(9.81 / w.com_height)
-    w._recover(st, om)
+    w._recover(prop, st, om)
     new = w.steps[0].end
     f = w.feet[stance]
     assert new[2] == pytest.approx(f[2] + np.tan(th) * (new[0] - f[0]))
@@ -494,7 +525,7 @@ def test_sole_admittance_turns_a_sole_onto_a_ramp_but_not_on_level_ground():
     from aihgm.components.locomotion.sole import SOLE_CENTRE_X
     from aihgm.components.locomotion.leg_ik import rpy_matrix
 
-    w, step, _ = _walker_in_single_support()
+    w, step, _, _ = _walker_in_single_support()
     stance = other_side(step.side)
     th = np.deg2rad(5.0)
 

@@ -36,7 +36,7 @@ from aihgm.components.locomotion.footsteps import Foothold, StepLimits, next_foo
 from aihgm.components.locomotion.impulse import ImpulseObserver
 from aihgm.components.locomotion.leg_ik import SIDES, LegIK, RobotKinematics, rpy_matrix, yaw_matrix
 from aihgm.components.locomotion.preview import GRAVITY, DCMPlanTracker, PreviewController
-from aihgm.components.locomotion.sole import admit_sole_tilt, sole_cop
+from aihgm.components.locomotion.sole import SOLE_MAX, SOLE_MIN, admit_sole_tilt, sole_cop
 from aihgm.components.locomotion.wbik import WholeBodyIK
 
 
@@ -81,6 +81,14 @@ class WalkParams:
     recover_push_wait: float = 0.08  # s (push sweep from behind 23 → 32/54, front 40 → 39/54)
     recover_impulse: float = 45.0  # N·s
     recover_impulse_window: float = 0.2  # s
+    # the catch's DCM prediction ξ_T = u + (ξ − u) e^{ωT} about u moved this fraction of the way from the planned stance
+    # ZMP to the stance sole's measured CoP (F/T, clipped to the sole): pushed, the stiff ankle holds the CoP at the
+    # toe (or heel), so the DCM diverges about it, slower than about the sole centre (0: the planned ZMP)
+    recover_cop_weight: float = 0.5
+    # the catch's DCM gives back the CoM velocity that the centroidal angular momentum borrows (a fast swing leg):
+    # ξ = c + (ċ + (L_y, −L_x) / (m h)) / ω, as the amputee's capture (``amputee_capture_momentum``)
+    recover_momentum: bool = True
+    recover_share: float = 0.9  # the catch foothold moves this share of the way from the planned one to ξ_T − b
     reach_forward: float = 0.55  # m, reachable foothold relative to the stance foot (its frame)
     reach_backward: float = 0.40
     reach_width_min: float = 0.17  # no leg crossing
@@ -237,7 +245,9 @@ class WalkingController:
                              recover_threshold_lateral=params.amputee_recover_threshold_lateral,
                              recover_ss_time=params.amputee_recover_ss_time,
                              # the amputee keeps the slower turning and timeline of before the walking-speed tuning
-                             recover_max_turn=None, short_step_ss_time=None, early_touchdown_shift_min_travel=0.0)
+                             recover_max_turn=None, short_step_ss_time=None, early_touchdown_shift_min_travel=0.0,
+                             # ... and the catch of before its CoP / momentum / share terms (its distance: 3.0 m)
+                             recover_cop_weight=0.0, recover_momentum=False, recover_share=1.0)
         self.p = params
         self.sides = SIDES  # every leg is placed by the IK (a stump by its end point)
         self.foot_sides = tuple(s for s in SIDES if s not in self.stump)  # legs with a foot (sole pose, F/T)
@@ -515,7 +525,7 @@ class WalkingController:
             zmp_now = gait.sample(self.knots, np.array([self.time]))[0]
             self._plan(self.steps[0].side, self.steps[0].t_lift, zmp_now, self.time, quick=self.quick_left)
 
-    def _recover(self, st, w: float, reset: bool = True) -> None:
+    def _recover(self, prop, st, w: float, reset: bool = True) -> None:
         """Capture-point step adjustment: re-aim the swing (or next) step at the DCM's touchdown position.
 
         The CoM reference restarts from the estimated CoM state. With the stance ZMP u held until the touchdown in T
@@ -529,10 +539,14 @@ class WalkingController:
             return
         stance = other(step.side)
         u = step.stance if step.stance_end is None else (np.asarray(step.stance) + step.stance_end) / 2
+        if p.recover_cop_weight:
+            cop = self._measured_cop(prop, st, stance)
+            if cop is not None:
+                u = u + p.recover_cop_weight * (cop - u)
         f = self.feet[stance]
         R = rot(f[3])
         T = min(step.t_land - t, max(p.recover_swing_left, step.t_lift - t + p.recover_ss_time * 0.6))
-        xi = st.com[:2] + st.com_velocity[:2] / w
+        xi = self._dcm(st, w, momentum=p.recover_momentum)
         xi_ref = self.pc.x[0] + self.pc.x[1] / w
         xi_T = u + (xi - u) * np.exp(w * T)
         # the nominal DCM offset of the planned step (its length and width, the recovery timing that follows)
@@ -540,6 +554,8 @@ class WalkingController:
         sgn = 1.0 if step.side == "left" else -1.0
         b = dcm_offset(float(nominal[0]), abs(float(nominal[1])), w, p.recover_ss_time + p.recover_ds_time, sgn)
         target = xi_T - rot(step.end[3]) @ b
+        if p.recover_share != 1.0:  # the catch takes this share of its move off the planned foothold
+            target = step.end[:2] + p.recover_share * (target - step.end[:2])
         local = R.T @ (target - f[:2])
         local[0] = np.clip(local[0], -p.reach_backward, p.reach_forward)
         local[1] = sgn * np.clip(sgn * local[1], p.reach_width_min, p.reach_width_max)
@@ -549,7 +565,8 @@ class WalkingController:
         if n[2] < 1.0:
             end[2] = plane_height(f, n, end[0], end[1])
         self.last_recovery = dict(t=t, side=step.side, T=T, err=(xi - xi_ref).round(3), nominal=step.end[:2].round(3),
-                                  new=end[:2].round(3), reset=reset)
+                                  new=end[:2].round(3), reset=reset, xi=xi.round(3), u=np.round(u, 3),
+                                  xi_T=xi_T.round(3))
         if reset:
             self.pc.reset(st.com[:2], st.com_velocity[:2])
             self.err_f[:] = 0.0
@@ -562,17 +579,25 @@ class WalkingController:
         zmp_now = gait.sample(self.knots, np.array([t]))[0]
         self._plan(step.side, new.t_lift, zmp_now, t, first=new, quick=p.recover_steps)
 
+    def _measured_cop(self, prop, st, side: str) -> np.ndarray | None:
+        """A loaded sole's measured CoP (foot F/T, clipped to the sole) in the world's horizontal plane, else None."""
+        if side not in prop.foot_force or st.load.get(side, 0.0) < self.p.sole_admittance_load:
+            return None
+        local = np.clip(sole_cop(prop.foot_force[side], prop.foot_torque[side]), SOLE_MIN, SOLE_MAX)
+        pos, R = st.soles[side]
+        return (np.asarray(pos, float) + R @ np.array([local[0], local[1], 0.0]))[:2]
+
     def _plan_dcm(self, t0: float, w: float) -> np.ndarray:
         """The DCM of the current ZMP plan at ``t0``: ξ(t0) = ω ∫ e^{−ω(s−t0)} z(s) ds (the bounded solution)."""
         ts = t0 + self.p.preview_dt * np.arange(int(4.0 / self.p.preview_dt))
         k = np.exp(-w * (ts - t0))
         return (k[:, None] * gait.sample(self.knots, ts)).sum(0) / k.sum()
 
-    def _capture_dcm(self, st, w: float) -> np.ndarray:
-        """The DCM of the stump's capture, with the centroidal angular momentum's borrowed CoM velocity given back
-        (``amputee_capture_momentum``; the momentum from the estimator's last configuration and velocity)."""
+    def _dcm(self, st, w: float, momentum: bool) -> np.ndarray:
+        """The estimated DCM ξ = c + ċ/ω; with ``momentum`` the CoM velocity that the centroidal angular momentum L
+        borrows is given back, ξ + (L_y, −L_x) / (m h ω) (L from the estimator's last configuration and velocity)."""
         xi = st.com[:2] + st.com_velocity[:2] / w
-        if not self.p.amputee_capture_momentum:
+        if not momentum:
             return xi
         L = self.est.angular_momentum()
         return xi + np.array([L[1], -L[0]]) / (self.kin.mass * self.com_height * w)
@@ -588,7 +613,7 @@ class WalkingController:
         stance = other(step.side)
         u = st.soles[stance][0][:2]  # the stump's contact point now (it rolls)
         f = self.feet[stance]
-        xi = self._capture_dcm(st, w)
+        xi = self._dcm(st, w, momentum=p.amputee_capture_momentum)
         target = u + (xi - u) * np.exp(p.amputee_capture_omega * w * T) - (self._plan_dcm(step.t_land, w) - step.end[:2])
         R = rot(f[3])
         sgn = 1.0 if step.side == "left" else -1.0
@@ -717,7 +742,7 @@ class WalkingController:
                 self.steps[0].t_land - self.time < p.recover_again_time  # re-aimed already, landing soon
             if size > p.recover_threshold and not fresh and not self._push_growing():
                 if not again:  # (a swing re-aimed already and landing soon counts as too late, as in ``_recover``)
-                    self._recover(st, w, reset=not self.recovering)
+                    self._recover(prop, st, w, reset=not self.recovering)
                 self.recovering = True
             elif size < 0.5 * p.recover_threshold:
                 self.recovering = False
