@@ -194,6 +194,16 @@ class WalkParams:
     # 3.40 / 3.36 m, 1 / 7 / 16 catch steps; 0.7 / 0.6 / 0.4: 0 / 0 / 0 falls (0–9), 3.50 / 3.56 / 3.44 m (0.6: 1 fall,
     # 3.59 m on 10–29); 0.8 across as well 0 falls, 3.41 m; across only 0.8 0 falls, 3.28 m
     amputee_capture_sagittal: float = 0.8
+    # the approach (None: off): once the feet's midpoint is within ``amputee_approach`` of the target, the heading is
+    # held at the bearing to the target at that moment (no turning on the stump) and the planner aims at the target's
+    # projection p = c + e (e·(g − c)) on the line through the stance-planned centre c along that heading e, moved
+    # toward the target g across the line by at most ``amputee_approach_lateral`` (side steps on the stump fall); the
+    # walk ends with the feet together on the line. Standing, the amputee counts as arrived within
+    # ``amputee_arrive_distance`` of the target (None: 2 ``arrive_distance`` as everyone; its footholds are the
+    # capture's, ±6 cm is not reachable)
+    amputee_approach: float | None = None  # m
+    amputee_approach_lateral: float = 0.0  # m
+    amputee_arrive_distance: float | None = None  # m
 
 
 @dataclass
@@ -298,6 +308,7 @@ class WalkingController:
         self.steps: list[gait.Step] = []
         self.c = np.zeros(2)
         self._planned_target = None
+        self._approach_yaw = None
         self.impulse = ImpulseObserver(self.kin.mass, params.period, params.recover_impulse_window,
                                        params.recover_impulse)  # (for ``recover_push_wait``)
 
@@ -305,6 +316,7 @@ class WalkingController:
     def set_target(self, x: float, y: float, heading: float | None = None) -> None:
         self.target = np.array([x, y], float)
         self.heading = None if heading is None else float(heading)
+        self._approach_yaw = None  # the amputee's held approach heading (``amputee_approach``), set when within reach
 
     def set_arms(self, setpoints: dict) -> None:
         """Arm joint set points from the arm components, held by the whole-body IK from the next tick on."""
@@ -380,11 +392,34 @@ class WalkingController:
         if self.target is None:
             return False
         lim = self.p.limits
-        far = np.hypot(*(self.target - self._midpoint())) > max(2 * lim.arrive_distance, 0.1)
+        tol = max(2 * lim.arrive_distance, 0.1)
+        if self.stump and self.p.amputee_arrive_distance is not None:
+            tol = self.p.amputee_arrive_distance
+        far = np.hypot(*(self.target - self._midpoint())) > tol
         turn = self.heading is not None and abs(wrap(self.heading - self._mean_yaw())) > 2 * lim.arrive_heading
         return far or turn
 
     # -- planning ------------------------------------------------------------------------------------------------
+    def _goal(self, stance: Foothold, lim: StepLimits):
+        """The planner's (target, heading, limits) for a step from ``stance``: the target itself, or on an amputee's
+        approach (``amputee_approach``) its projection on the held heading's line through the centre c the step
+        starts from, p = c + e e·(g − c) + n clip(n·(g − c), ±a), with the heading held and no facing."""
+        p = self.p
+        if not self.stump or p.amputee_approach is None:
+            return self.target, self.heading, lim
+        if self._approach_yaw is None:
+            d = self.target - self._midpoint()
+            if np.hypot(*d) > p.amputee_approach:
+                return self.target, self.heading, lim
+            self._approach_yaw = float(np.arctan2(d[1], d[0])) if self.heading is None else self.heading
+        sgn = 1.0 if stance.side == "right" else -1.0  # the centre lies toward the swing side
+        c = stance.xy + rot(stance.yaw) @ np.array([0.0, sgn * lim.width / 2])
+        e = np.array([np.cos(self._approach_yaw), np.sin(self._approach_yaw)])
+        n = np.array([-e[1], e[0]])
+        g = self.target - c
+        goal = c + e * (e @ g) + n * np.clip(n @ g, -p.amputee_approach_lateral, p.amputee_approach_lateral)
+        return goal, self._approach_yaw, replace(lim, face_distance=np.inf)
+
     def _stance_zmp(self, feet, stance_side) -> np.ndarray:
         p = self.p
         if stance_side in self.stump:  # a point contact: the ZMP is the point
@@ -419,7 +454,8 @@ class WalkingController:
                         max_turn_in=min(lim.max_turn_in, p.recover_max_turn[1]))
             if p.slope_max_forward is not None and normals[stance_side][2] < np.cos(p.sole_admittance_deadband):
                 lim_k = replace(lim_k, max_forward=min(lim_k.max_forward, p.slope_max_forward))  # shorter on a slope
-            nxt, arrived = next_footstep(self._foothold_of(feet, stance_side), self.target, self.heading, lim_k)
+            hold = self._foothold_of(feet, stance_side)
+            nxt, arrived = next_footstep(hold, *self._goal(hold, lim_k))
             swing = nxt.side
             start = feet[swing].copy()
             n = normals[stance_side]  # the ground is taken to continue in the stance foot's plane
@@ -451,8 +487,9 @@ class WalkingController:
             normals[swing] = n
             stance_side = swing
             t += ss + self._ds_after(swing, fast, ds)
-            if arrived:
-                if arrived_once:
+            if arrived:  # on the amputee's approach the stump's step beside the foot ends the walk (the foot's ankle
+                # stops it; the foot's last landing is the capture's)
+                if arrived_once or (swing in self.stump and self._approach_yaw is not None):
                     break
                 arrived_once = True
             else:
@@ -523,7 +560,9 @@ class WalkingController:
         self.quick_left = max(0, self.quick_left - 1)
         if not self.steps or not replan:
             return
-        if not self.final_planned or self._target_moved() or self.quick_left:
+        # the amputee's approach is re-planned at every landing but the last (the stump closing beside the foot)
+        approach = self.stump and self._approach_yaw is not None and len(self.steps) > 1
+        if not self.final_planned or self._target_moved() or self.quick_left or approach:
             zmp_now = gait.sample(self.knots, np.array([self.time]))[0]
             self._plan(self.steps[0].side, self.steps[0].t_lift, zmp_now, self.time, quick=self.quick_left)
 
@@ -605,7 +644,8 @@ class WalkingController:
         R = rot(f[3])
         sgn = 1.0 if step.side == "left" else -1.0
         if p.amputee_capture_sagittal != 1.0:  # part of the way along the stump's heading
-            nominal = next_footstep(self._foothold(stance), self.target, self.heading, p.limits)[0].xy
+            hold = self._foothold(stance)
+            nominal = next_footstep(hold, *self._goal(hold, p.limits))[0].xy
             target = nominal + R @ (np.array([p.amputee_capture_sagittal, 1.0]) * (R.T @ (target - nominal)))
         local = R.T @ (target - f[:2])
         local[0] = np.clip(local[0], -p.reach_backward, p.reach_forward)
