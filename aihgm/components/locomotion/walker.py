@@ -204,6 +204,9 @@ class WalkParams:
     amputee_approach: float | None = None  # m
     amputee_approach_lateral: float = 0.0  # m
     amputee_arrive_distance: float | None = None  # m
+    # an amputee starts every walk on the foot, the stump swinging first (False: only straight ahead and far; turning
+    # first with the foot swinging off the stump fell at 2 s walking to (2.0, 0.5))
+    amputee_start_stump: bool = False
 
 
 @dataclass
@@ -520,7 +523,8 @@ class WalkingController:
         turn = np.arctan2(local[1], local[0]) if np.hypot(*local) > lim.face_distance else \
             (0.0 if self.heading is None else wrap(self.heading - yaw))
         first = "left" if (turn > 0.05 or (abs(turn) <= 0.05 and local[1] > 0.05)) else "right"
-        if self.stump and self.p.amputee_capture and abs(turn) <= 0.05 and np.hypot(*local) > lim.face_distance:
+        if self.stump and self.p.amputee_capture and (self.p.amputee_start_stump or abs(turn) <= 0.05 and
+                                                      np.hypot(*local) > lim.face_distance):
             first = self.stump[0]  # straight ahead an amputee starts on the foot (its ankle), the stump swinging
         zmp_now = gait.sample(self.knots, np.array([self.time]))[0]
         self._plan(first, self.time + self.p.timing.start_time, zmp_now, self.time)
