@@ -204,6 +204,7 @@ class WalkParams:
     amputee_approach: float | None = None  # m
     amputee_approach_lateral: float = 0.0  # m
     amputee_arrive_distance: float | None = None  # m
+    amputee_approach_arrive: float | None = None  # m, the planner's feet-together tolerance on the approach (None: as all)
     # an amputee starts every walk on the foot, the stump swinging first (False: only straight ahead and far; turning
     # first with the foot swinging off the stump fell at 2 s walking to (2.0, 0.5))
     amputee_start_stump: bool = False
@@ -421,7 +422,8 @@ class WalkingController:
         n = np.array([-e[1], e[0]])
         g = self.target - c
         goal = c + e * (e @ g) + n * np.clip(n @ g, -p.amputee_approach_lateral, p.amputee_approach_lateral)
-        return goal, self._approach_yaw, replace(lim, face_distance=np.inf)
+        arrive = lim.arrive_distance if p.amputee_approach_arrive is None else p.amputee_approach_arrive
+        return goal, self._approach_yaw, replace(lim, face_distance=np.inf, arrive_distance=arrive)
 
     def _stance_zmp(self, feet, stance_side) -> np.ndarray:
         p = self.p
