@@ -195,19 +195,20 @@ class WalkParams:
     # 3.59 m on 10–29); 0.8 across as well 0 falls, 3.41 m; across only 0.8 0 falls, 3.28 m
     amputee_capture_sagittal: float = 0.8
     # the approach (None: off): once the feet's midpoint is within ``amputee_approach`` of the target, the heading is
-    # held at the bearing to the target at that moment (no turning on the stump) and the planner aims at the target's
-    # projection p = c + e (e·(g − c)) on the line through the stance-planned centre c along that heading e, moved
-    # toward the target g across the line by at most ``amputee_approach_lateral`` (side steps on the stump fall); the
-    # walk ends with the feet together on the line. Standing, the amputee counts as arrived within
-    # ``amputee_arrive_distance`` of the target (None: 2 ``arrive_distance`` as everyone; its footholds are the
-    # capture's, ±6 cm is not reachable)
-    amputee_approach: float | None = None  # m
-    amputee_approach_lateral: float = 0.0  # m
-    amputee_arrive_distance: float | None = None  # m
-    amputee_approach_arrive: float | None = None  # m, the planner's feet-together tolerance on the approach (None: as all)
+    # held at the bearing to the target at that moment (no turning on the stump: the turn toward a target off the
+    # drifted line fell), the planner aims at the target's projection on the held heading's line through the centre
+    # the step starts from, moved toward the target across it by at most ``amputee_approach_lateral``, re-plans at
+    # every landing, and the stump's step beside the foot ends the walk (the foot's ankle stops it; stump catch steps
+    # fell); the planner's feet-together tolerance there is ``amputee_approach_arrive`` (None: ``arrive_distance``;
+    # the capture places the foot, ±6 cm is not reached). The walker's arrival test is everyone's (0.12 m).
+    # 1.0 / 0.2 / 0.09 with ``amputee_start_stump`` (seeds 0–9, 40 s): (1, 0) / (2, 0) / (4, 0) / (2, ±0.5) / (3, 1)
+    # 10 / 10 / 10 / 9 + 10 / 9 arrive, 1 fall at (2, 0.5), 1 at (3, 1); off: (2, 0) 0/3, 2 falls
+    amputee_approach: float | None = 1.0  # m
+    amputee_approach_lateral: float = 0.2  # m (0: 0/12 arrive, 12 falls; 0.05: 12 falls; 0.1: 2 falls, none arrive)
+    amputee_approach_arrive: float | None = 0.09  # m (0.06: (4, 0) 6/10, (2, 0) 9/10; 0.12: 10/10, 10/10)
     # an amputee starts every walk on the foot, the stump swinging first (False: only straight ahead and far; turning
-    # first with the foot swinging off the stump fell at 2 s walking to (2.0, 0.5))
-    amputee_start_stump: bool = False
+    # first with the foot swinging off the stump fell at 2 s walking to (2.0, 0.5): 2/10 arrive, 7 falls)
+    amputee_start_stump: bool = True
 
 
 @dataclass
@@ -396,10 +397,7 @@ class WalkingController:
         if self.target is None:
             return False
         lim = self.p.limits
-        tol = max(2 * lim.arrive_distance, 0.1)
-        if self.stump and self.p.amputee_arrive_distance is not None:
-            tol = self.p.amputee_arrive_distance
-        far = np.hypot(*(self.target - self._midpoint())) > tol
+        far = np.hypot(*(self.target - self._midpoint())) > max(2 * lim.arrive_distance, 0.1)
         turn = self.heading is not None and abs(wrap(self.heading - self._mean_yaw())) > 2 * lim.arrive_heading
         return far or turn
 
