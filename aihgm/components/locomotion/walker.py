@@ -190,6 +190,21 @@ class WalkParams:
     # the capture moves the foot this fraction of the way along the stump's heading from the planner's foothold to
     # the capture point (the whole way across it): the foot's long sole takes the rest in its 0.9 s stance
     amputee_capture_sagittal: float = 0.8
+    # the approach (None: off): once the feet's midpoint is within ``amputee_approach`` of the target, the heading is
+    # held at the bearing to the target at that moment (no turning on the stump: the turn toward a target off the
+    # drifted line fell), the planner aims at the target's projection on the held heading's line through the centre
+    # the step starts from, moved toward the target across it by at most ``amputee_approach_lateral``, re-plans at
+    # every landing, and the stump's step beside the foot ends the walk (the foot's ankle stops it; stump catch steps
+    # fell); the planner's feet-together tolerance there is ``amputee_approach_arrive`` (None: ``arrive_distance``;
+    # the capture places the foot, ±6 cm is not reached). The walker's arrival test is everyone's (0.12 m).
+    # 1.0 / 0.2 / 0.09 with ``amputee_start_stump`` (seeds 0–9, 40 s): (1, 0) / (2, 0) / (4, 0) / (2, ±0.5) / (3, 1)
+    # 10 / 10 / 10 / 9 + 10 / 9 arrive, 1 fall at (2, 0.5), 1 at (3, 1); off: (2, 0) 0/3, 2 falls
+    amputee_approach: float | None = 1.0  # m
+    amputee_approach_lateral: float = 0.2  # m (0: 0/12 arrive, 12 falls; 0.05: 12 falls; 0.1: 2 falls, none arrive)
+    amputee_approach_arrive: float | None = 0.09  # m (0.06: (4, 0) 6/10, (2, 0) 9/10; 0.12: 10/10, 10/10)
+    # an amputee starts every walk on the foot, the stump swinging first (False: only straight ahead and far; turning
+    # first with the foot swinging off the stump fell at 2 s walking to (2.0, 0.5): 2/10 arrive, 7 falls)
+    amputee_start_stump: bool = True
 
 
 @dataclass
@@ -296,6 +311,7 @@ class WalkingController:
         self.steps: list[gait.Step] = []
         self.c = np.zeros(2)
         self._planned_target = None
+        self._approach_yaw = None
         self.impulse = ImpulseObserver(self.kin.mass, params.period, params.recover_impulse_window,
                                        params.recover_impulse)  # (for ``recover_push_wait``)
 
@@ -303,6 +319,7 @@ class WalkingController:
     def set_target(self, x: float, y: float, heading: float | None = None) -> None:
         self.target = np.array([x, y], float)
         self.heading = None if heading is None else float(heading)
+        self._approach_yaw = None  # the amputee's held approach heading (``amputee_approach``), set when within reach
 
     def set_arms(self, setpoints: dict) -> None:
         """Arm joint set points from the arm components, held by the whole-body IK from the next tick on."""
@@ -383,6 +400,27 @@ class WalkingController:
         return far or turn
 
     # -- planning ------------------------------------------------------------------------------------------------
+    def _goal(self, stance: Foothold, lim: StepLimits):
+        """The planner's (target, heading, limits) for a step from ``stance``: the target itself, or on an amputee's
+        approach (``amputee_approach``) its projection on the held heading's line through the centre c the step
+        starts from, p = c + e e·(g − c) + n clip(n·(g − c), ±a), with the heading held and no facing."""
+        p = self.p
+        if not self.stump or p.amputee_approach is None:
+            return self.target, self.heading, lim
+        if self._approach_yaw is None:
+            d = self.target - self._midpoint()
+            if np.hypot(*d) > p.amputee_approach:
+                return self.target, self.heading, lim
+            self._approach_yaw = float(np.arctan2(d[1], d[0])) if self.heading is None else self.heading
+        sgn = 1.0 if stance.side == "right" else -1.0  # the centre lies toward the swing side
+        c = stance.xy + rot(stance.yaw) @ np.array([0.0, sgn * lim.width / 2])
+        e = np.array([np.cos(self._approach_yaw), np.sin(self._approach_yaw)])
+        n = np.array([-e[1], e[0]])
+        g = self.target - c
+        goal = c + e * (e @ g) + n * np.clip(n @ g, -p.amputee_approach_lateral, p.amputee_approach_lateral)
+        arrive = lim.arrive_distance if p.amputee_approach_arrive is None else p.amputee_approach_arrive
+        return goal, self._approach_yaw, replace(lim, face_distance=np.inf, arrive_distance=arrive)
+
     def _stance_zmp(self, feet, stance_side) -> np.ndarray:
         p = self.p
         if stance_side in self.stump:  # a point contact: the ZMP is the point
@@ -417,7 +455,8 @@ class WalkingController:
                         max_turn_in=min(lim.max_turn_in, p.recover_max_turn[1]))
             if p.slope_max_forward is not None and normals[stance_side][2] < np.cos(p.sole_admittance_deadband):
                 lim_k = replace(lim_k, max_forward=min(lim_k.max_forward, p.slope_max_forward))  # shorter on a slope
-            nxt, arrived = next_footstep(self._foothold_of(feet, stance_side), self.target, self.heading, lim_k)
+            hold = self._foothold_of(feet, stance_side)
+            nxt, arrived = next_footstep(hold, *self._goal(hold, lim_k))
             swing = nxt.side
             start = feet[swing].copy()
             n = normals[stance_side]  # the ground is taken to continue in the stance foot's plane
@@ -449,8 +488,9 @@ class WalkingController:
             normals[swing] = n
             stance_side = swing
             t += ss + self._ds_after(swing, fast, ds)
-            if arrived:
-                if arrived_once:
+            if arrived:  # on the amputee's approach the stump's step beside the foot ends the walk (the foot's ankle
+                # stops it; the foot's last landing is the capture's)
+                if arrived_once or (swing in self.stump and self._approach_yaw is not None):
                     break
                 arrived_once = True
             else:
@@ -481,7 +521,8 @@ class WalkingController:
         turn = np.arctan2(local[1], local[0]) if np.hypot(*local) > lim.face_distance else \
             (0.0 if self.heading is None else wrap(self.heading - yaw))
         first = "left" if (turn > 0.05 or (abs(turn) <= 0.05 and local[1] > 0.05)) else "right"
-        if self.stump and self.p.amputee_capture and abs(turn) <= 0.05 and np.hypot(*local) > lim.face_distance:
+        if self.stump and self.p.amputee_capture and (self.p.amputee_start_stump or abs(turn) <= 0.05 and
+                                                      np.hypot(*local) > lim.face_distance):
             first = self.stump[0]  # straight ahead an amputee starts on the foot (its ankle), the stump swinging
         zmp_now = gait.sample(self.knots, np.array([self.time]))[0]
         self._plan(first, self.time + self.p.timing.start_time, zmp_now, self.time)
@@ -521,7 +562,9 @@ class WalkingController:
         self.quick_left = max(0, self.quick_left - 1)
         if not self.steps or not replan:
             return
-        if not self.final_planned or self._target_moved() or self.quick_left:
+        # the amputee's approach is re-planned at every landing but the last (the stump closing beside the foot)
+        approach = self.stump and self._approach_yaw is not None and len(self.steps) > 1
+        if not self.final_planned or self._target_moved() or self.quick_left or approach:
             zmp_now = gait.sample(self.knots, np.array([self.time]))[0]
             self._plan(self.steps[0].side, self.steps[0].t_lift, zmp_now, self.time, quick=self.quick_left)
 
@@ -618,7 +661,8 @@ class WalkingController:
         R = rot(f[3])
         sgn = 1.0 if step.side == "left" else -1.0
         if p.amputee_capture_sagittal != 1.0:  # part of the way along the stump's heading
-            nominal = next_footstep(self._foothold(stance), self.target, self.heading, p.limits)[0].xy
+            hold = self._foothold(stance)
+            nominal = next_footstep(hold, *self._goal(hold, p.limits))[0].xy
             target = nominal + R @ (np.array([p.amputee_capture_sagittal, 1.0]) * (R.T @ (target - nominal)))
         local = R.T @ (target - f[:2])
         local[0] = np.clip(local[0], -p.reach_backward, p.reach_forward)
