@@ -44,6 +44,30 @@ def random_target(seed: int) -> tuple[float, float]:
     return float(r * np.cos(bearing)), float(r * np.sin(bearing))
 
 
+def walk_to(run: WalkRun, target, duration: float) -> tuple[bool, float | None, float | None, float]:
+    """Walk ``run`` to ``target`` for at most ``duration`` s: (success, arrival time, fall time, final pelvis error).
+
+    Arrived: the walker standing at its target for ``SETTLE_TIME``; success: arrived, no fall, the pelvis within
+    ``SUCCESS_RADIUS``; a fall: pelvis below ``FALL_Z`` or tilted beyond ``FALL_TILT``.
+    """
+    sim, walker = run.sim, run.walker
+    walker.set_target(*target)
+    arrived, fell = None, None
+    for _ in range(int(duration / sim.dt)):
+        run.step()
+        if sim.pelvis_position()[2] < FALL_Z or sim.pelvis_tilt() > FALL_TILT:
+            fell = sim.time
+            break
+        if walker.arrived:
+            arrived = sim.time if arrived is None else arrived
+            if sim.time - arrived >= SETTLE_TIME:
+                break
+        else:
+            arrived = None
+    error = float(np.hypot(*(sim.pelvis_position()[:2] - np.array(target))))
+    return fell is None and arrived is not None and error <= SUCCESS_RADIUS, arrived, fell, error
+
+
 def trial(group: str, seed: int) -> dict:
     spec = GROUPS[group]
     run = WalkRun(seed, spec["perturb"])
@@ -62,22 +86,7 @@ def trial(group: str, seed: int) -> dict:
         return {"group": group, "seed": seed, "success": fell is None, "fell_at_s": fell, "steps": walker.steps_taken}
     target = random_target(seed) if group == "random_targets" else (4.0, 0.0)
     distance = float(np.hypot(*target))
-    duration = 10.0 + 3.0 * distance
-    walker.set_target(*target)
-    arrived, fell = None, None
-    for _ in range(int(duration / sim.dt)):
-        run.step()
-        if sim.pelvis_position()[2] < FALL_Z or sim.pelvis_tilt() > FALL_TILT:
-            fell = sim.time
-            break
-        if walker.arrived:
-            arrived = sim.time if arrived is None else arrived
-            if sim.time - arrived >= SETTLE_TIME:
-                break
-        else:
-            arrived = None
-    error = float(np.hypot(*(sim.pelvis_position()[:2] - np.array(target))))
-    ok = fell is None and arrived is not None and error <= SUCCESS_RADIUS
+    ok, arrived, fell, error = walk_to(run, target, duration=10.0 + 3.0 * distance)
     return {"group": group, "seed": seed, "target": [round(t, 3) for t in target], "success": ok, "fell_at_s": fell,
             "time_to_target_s": arrived if ok else None, "mean_speed_m_s": round(distance / arrived, 3) if ok else None,
             "final_error_m": round(error, 3), "progress_m": round(float(sim.pelvis_position()[0]), 3),
