@@ -191,20 +191,15 @@ class WalkParams:
     # the capture point (the whole way across it): the foot's long sole takes the rest in its 0.9 s stance
     amputee_capture_sagittal: float = 0.8
     # the approach (None: off): once the feet's midpoint is within ``amputee_approach`` of the target, the heading is
-    # held at the bearing to the target at that moment (no turning on the stump: the turn toward a target off the
-    # drifted line fell), the planner aims at the target's projection on the held heading's line through the centre
-    # the step starts from, moved toward the target across it by at most ``amputee_approach_lateral``, re-plans at
-    # every landing, and the stump's step beside the foot ends the walk (the foot's ankle stops it; stump catch steps
-    # fell); the planner's feet-together tolerance there is ``amputee_approach_arrive`` (None: ``arrive_distance``;
-    # the capture places the foot, ±6 cm is not reached). The walker's arrival test is everyone's (0.12 m).
-    # 1.0 / 0.2 / 0.09 with ``amputee_start_stump`` (seeds 0–9, 40 s): (1, 0) / (2, 0) / (4, 0) / (2, ±0.5) / (3, 1)
-    # 10 / 10 / 10 / 9 + 10 / 9 arrive, 1 fall at (2, 0.5), 1 at (3, 1); off: (2, 0) 0/3, 2 falls
+    # held at the bearing to the target then (turning on the stump near the target fell), the planner aims at the
+    # target's projection on that heading's line, moved toward the target across it by at most
+    # ``amputee_approach_lateral``, re-plans at every landing, and the stump's step beside the foot ends the walk (the
+    # foot's ankle stops it); the planner's feet-together tolerance there is ``amputee_approach_arrive`` (the capture
+    # places the foot: ±6 cm is not reached). Counts: ``paper/robustness/amputee_approach.md`` and ``walk_notes.md``
     amputee_approach: float | None = 1.0  # m
-    amputee_approach_lateral: float = 0.2  # m (0: 0/12 arrive, 12 falls; 0.05: 12 falls; 0.1: 2 falls, none arrive)
-    amputee_approach_arrive: float | None = 0.09  # m (0.06: (4, 0) 6/10, (2, 0) 9/10; 0.12: 10/10, 10/10)
-    # an amputee starts every walk on the foot, the stump swinging first (False: only straight ahead and far; turning
-    # first with the foot swinging off the stump fell at 2 s walking to (2.0, 0.5): 2/10 arrive, 7 falls)
-    amputee_start_stump: bool = True
+    amputee_approach_lateral: float = 0.2  # m
+    amputee_approach_arrive: float | None = 0.09  # m (None: ``limits.arrive_distance``)
+    amputee_start_stump: bool = True  # every amputee walk starts on the foot, the stump swinging first
 
 
 @dataclass
