@@ -612,3 +612,34 @@ def test_estimator_lands_the_foot_on_its_old_ground_after_the_stump_alone_carrie
     est.anchors["right"][2] += sink  # the stump's point has sunk: the estimate from it is too high
     landed = est.update(prop).anchors["left"][2]
     assert landed == pytest.approx(ground if snapped else ground + sink, abs=1e-9)
+
+
+def test_amputee_approach_holds_the_heading_and_aims_on_its_line():
+    """Within ``amputee_approach`` of the target the amputee's heading is held at the bearing to the target, and the
+    planner aims at the target's projection on that heading's line, moved across toward it by at most
+    ``amputee_approach_lateral``; farther away it aims at the target itself."""
+    from aihgm.components.locomotion.footsteps import Foothold, StepLimits
+    from aihgm.tasks.walk import WalkRun
+
+    run = WalkRun(0, ["amputate=right"])
+    w = run.walker
+    run.step()  # the walker initialises on its first tick
+    lim, p = StepLimits(), w.p
+    mid = w._midpoint()
+    w.set_target(*(mid + [3.0, 0.0]))
+    stance = Foothold("left", *w.feet["left"][:2], 0.0)
+    assert w._goal(stance, lim)[0] == pytest.approx(w.target) and w._approach_yaw is None  # far: the target
+    w.set_target(*(mid + [0.6, 0.8 * p.amputee_approach]))  # within reach, off to the side
+    goal, heading, lim_goal = w._goal(stance, lim)
+    bearing = np.arctan2(0.8 * p.amputee_approach, 0.6)
+    assert heading == pytest.approx(bearing) and lim_goal.arrive_distance == p.amputee_approach_arrive
+    held = bearing + 0.6  # the robot has drifted: the held heading's line passes the target by
+    w._approach_yaw = held
+    goal, heading, _ = w._goal(stance, lim)
+    assert heading == held  # held, not re-aimed
+    centre = stance.xy + np.array([0.0, -lim.width / 2])  # the centre lies toward the swing (right) side
+    e, n = np.array([np.cos(held), np.sin(held)]), np.array([-np.sin(held), np.cos(held)])
+    across = n @ (w.target - centre)
+    assert abs(across) > p.amputee_approach_lateral  # so the goal's offset is clipped
+    assert n @ (goal - centre) == pytest.approx(np.sign(across) * p.amputee_approach_lateral)
+    assert e @ (goal - centre) == pytest.approx(e @ (w.target - centre))
