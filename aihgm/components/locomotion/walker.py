@@ -107,6 +107,9 @@ class WalkParams:
     # has no momentum to catch: its single support is ``short_step_ss_time`` (None: the nominal one; 0.5 s fell)
     short_step_ss_time: float | None = 0.55  # s
     short_step_travel: float = 0.25  # m
+    # a step that travels farther but turns more than ``short_step_turn`` has at most this single support (None: the
+    # nominal one; straight steps, and so the straight walks pushed, keep theirs)
+    turn_step_ss_time: float | None = None  # s
     # the stop: a closing step (the one after the step that arrives) that would move its foot less than
     # ``final_skip_travel`` and turn it less than ``final_skip_turn`` is not taken; the robot stands on the feet as
     # they are (0: always taken; its full single support is ≈ 0.8 s of a trial)
@@ -449,6 +452,9 @@ class WalkingController:
             elif p.short_step_ss_time and not fast and np.hypot(*(end[:2] - start[:2])) < p.short_step_travel and \
                     abs(wrap(end[3] - start[3])) > p.short_step_turn:
                 ss = p.short_step_ss_time  # a step turning in place: no momentum to catch, the swing is short
+            elif p.turn_step_ss_time and not fast and not self.stump and \
+                    abs(wrap(end[3] - start[3])) > p.short_step_turn:
+                ss = min(ss, p.turn_step_ss_time)  # a step turning while it travels
             zmp_end = None
             if self.stump and p.amputee_zmp_roll and stance_side not in self.stump:  # heel to toe on the foot
                 roll = rot(feet[stance_side][3]) @ np.array([p.amputee_zmp_roll, 0.0])
