@@ -115,6 +115,8 @@ class WalkParams:
     # they are (0: always taken; its full single support is ≈ 0.8 s of a trial)
     final_skip_travel: float = 0.0  # m
     final_skip_turn: float = 0.1  # rad
+    final_skip_radius: float | None = None  # m, ... and only if the feet's midpoint is this close to the target (None:
+    # any; farther than 2 ``arrive_distance`` the robot would walk again)
     short_step_turn: float = 0.15  # rad
     # an early landing moves the rest of the timeline earlier, only for a step moving the foot at least this far
     # (a step turning in place keeps its timeline: shifting it each step grew a lateral CoM sway into falls)
@@ -441,7 +443,9 @@ class WalkingController:
             end = np.array([nxt.x, nxt.y, plane_height(feet[stance_side], n, nxt.x, nxt.y), nxt.yaw])
             if arrived and arrived_once and not self.stump and \
                     np.hypot(*(end[:2] - start[:2])) < p.final_skip_travel and \
-                    abs(wrap(end[3] - start[3])) < p.final_skip_turn:
+                    abs(wrap(end[3] - start[3])) < p.final_skip_turn and \
+                    (p.final_skip_radius is None or
+                     np.hypot(*(self.target - (feet[stance_side][:2] + start[:2]) / 2)) < p.final_skip_radius):
                 break  # the closing step would hardly move the foot: stand as they are
             zmp = self._stance_zmp(feet, stance_side)
             fast = quick > 0
