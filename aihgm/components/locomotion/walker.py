@@ -45,7 +45,7 @@ class WalkParams:
     period: float = 0.04  # s, the stability level's tick
     preview_dt: float = 0.01  # s, the preview controller's sample
     preview_time: float = 1.6  # s
-    timing: gait.Timing = field(default_factory=lambda: gait.Timing(end_time=0.2))
+    timing: gait.Timing = field(default_factory=lambda: gait.Timing(end_time=0.1))  # (end 0.2: random 0.279 m/s)
     # turning 0.5 rad out / 0.3 in per step; the target is faced while farther than 0.4 m (side-stepping from 0.7 m
     # took up to 4 s at 0.06 m per step)
     limits: StepLimits = field(default_factory=lambda: StepLimits(max_forward=0.30, max_turn_out=0.50, max_turn_in=0.30,
@@ -109,11 +109,11 @@ class WalkParams:
     short_step_travel: float = 0.25  # m
     # a step that travels farther but turns more than ``short_step_turn`` has at most this single support (None: the
     # nominal one; straight steps, and so the straight walks pushed, keep theirs)
-    turn_step_ss_time: float | None = None  # s
+    turn_step_ss_time: float | None = 0.65  # s (random 0.282 → 0.286 m/s; 0.60: 19/20)
     # the stop: a closing step (the one after the step that arrives) that would move its foot less than
     # ``final_skip_travel`` and turn it less than ``final_skip_turn`` is not taken; the robot stands on the feet as
     # they are (0: always taken; its full single support is ≈ 0.8 s of a trial)
-    final_skip_travel: float = 0.0  # m
+    final_skip_travel: float = 0.22  # m (random 0.267 → 0.279 m/s; 0.26: 19/20)
     final_skip_turn: float = 0.1  # rad
     final_skip_radius: float | None = None  # m, ... and only if the feet's midpoint is this close to the target (None:
     # any; farther than 2 ``arrive_distance`` the robot would walk again)
