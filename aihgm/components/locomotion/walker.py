@@ -446,7 +446,11 @@ class WalkingController:
                     abs(wrap(end[3] - start[3])) < p.final_skip_turn and \
                     (p.final_skip_radius is None or
                      np.hypot(*(self.target - (feet[stance_side][:2] + start[:2]) / 2)) < p.final_skip_radius):
-                break  # the closing step would hardly move the foot: stand as they are
+                # the closing step would hardly move the foot: stand as they are (the plan counts as ending where
+                # it would have, so that the replanning at touchdowns (``final_planned``) is as before)
+                t += (p.recover_ss_time + p.recover_ds_time) if quick > 0 else (tm.ss_time + tm.ds_time)
+                arrived_once = True
+                break
             zmp = self._stance_zmp(feet, stance_side)
             fast = quick > 0
             quick -= 1
