@@ -89,10 +89,6 @@ class WalkParams:
     # ξ = c + (ċ + (L_y, −L_x) / (m h)) / ω, as the amputee's capture (``amputee_capture_momentum``)
     recover_momentum: bool = True
     recover_share: float = 0.9  # the catch foothold moves this share of the way from the planned one to ξ_T − b
-    # for ``recover_land_time`` s after a foot's touchdown the catch aims on the low-passed DCM ξ_f ← ξ_f + a (ξ − ξ_f),
-    # a = period / (``recover_land_tau`` + period): the landing impact makes ξ jump 0.2–0.4 m tick to tick (0: off)
-    recover_land_time: float = 0.0  # s
-    recover_land_tau: float = 0.08  # s
     reach_forward: float = 0.55  # m, reachable foothold relative to the stance foot (its frame)
     reach_backward: float = 0.40
     reach_width_min: float = 0.17  # no leg crossing
@@ -115,8 +111,6 @@ class WalkParams:
     # they are (0: always taken; its full single support is ≈ 0.8 s of a trial)
     final_skip_travel: float = 0.22  # m (random 0.267 → 0.279 m/s; 0.26: 19/20)
     final_skip_turn: float = 0.1  # rad
-    final_skip_radius: float | None = None  # m, ... and only if the feet's midpoint is this close to the target (None:
-    # any; farther than 2 ``arrive_distance`` the robot would walk again)
     short_step_turn: float = 0.15  # rad
     # an early landing moves the rest of the timeline earlier, only for a step moving the foot at least this far
     # (a step turning in place keeps its timeline: shifting it each step grew a lateral CoM sway into falls)
@@ -146,9 +140,6 @@ class WalkParams:
     swing_block_force: float = 400.0  # N, horizontal F/T on a swinging foot taken as a blocked swing (0: off;
     # normal swings read up to ~190 N, a shin or toe shoving a 5 kg box 300–500 N)
     swing_block_land_time: float = 0.3  # s, a blocked swing lands this soon, where it is
-    # the block counts only the force its planned swing does not explain: |f_h| − m |a_h| > ``swing_block_force``,
-    # a_h the planned sole's horizontal acceleration (a fast catch swing's own inertia reads > 400 N; 0: off)
-    swing_block_mass: float = 0.0  # kg
     swing_inertia_ff: float = 1.0  # swing leg feedforward M_leg q̈_d for the planned sole acceleration (0: off)
     swing_from_estimate: bool = True  # swing leg IK from the estimated pelvis pose
     measured_feet: bool = True  # re-anchor the footholds on the estimator's feet at each touchdown
@@ -274,8 +265,7 @@ class WalkingController:
                              # the amputee keeps the slower turning and timeline of before the walking-speed tuning
                              recover_max_turn=None, short_step_ss_time=None, early_touchdown_shift_min_travel=0.0,
                              # ... and the catch of before its CoP / momentum / share terms (its distance: 3.0 m)
-                             recover_cop_weight=0.0, recover_momentum=False, recover_share=1.0,
-                             recover_land_time=0.0, swing_block_mass=0.0)  # (and before the speed-5 terms)
+                             recover_cop_weight=0.0, recover_momentum=False, recover_share=1.0)
         self.p = params
         self.sides = SIDES  # every leg is placed by the IK (a stump by its end point)
         self.foot_sides = tuple(s for s in SIDES if s not in self.stump)  # legs with a foot (sole pose, F/T)
@@ -320,7 +310,6 @@ class WalkingController:
         self.blocked_swings = 0
         self.quick_left = 0  # steps still to take with the recovery timing
         self.err_f = np.zeros(2)  # low-passed DCM error
-        self._xi_f = None  # low-passed DCM (``recover_land_time``)
         self.recovering = False
         self.steps: list[gait.Step] = []
         self.c = np.zeros(2)
@@ -477,9 +466,7 @@ class WalkingController:
             end = np.array([nxt.x, nxt.y, plane_height(feet[stance_side], n, nxt.x, nxt.y), nxt.yaw])
             if arrived and arrived_once and not self.stump and \
                     np.hypot(*(end[:2] - start[:2])) < p.final_skip_travel and \
-                    abs(wrap(end[3] - start[3])) < p.final_skip_turn and \
-                    (p.final_skip_radius is None or
-                     np.hypot(*(self.target - (feet[stance_side][:2] + start[:2]) / 2)) < p.final_skip_radius):
+                    abs(wrap(end[3] - start[3])) < p.final_skip_turn:
                 # the closing step would hardly move the foot: stand as they are (the plan counts as ending where
                 # it would have, so that the replanning at touchdowns (``final_planned``) is as before)
                 t += (p.recover_ss_time + p.recover_ds_time) if quick > 0 else (tm.ss_time + tm.ds_time)
@@ -617,9 +604,6 @@ class WalkingController:
         R = rot(f[3])
         T = min(step.t_land - t, max(p.recover_swing_left, step.t_lift - t + p.recover_ss_time * 0.6))
         xi = self._dcm(st, w, momentum=p.recover_momentum)
-        if p.recover_land_time and self._xi_f is not None and \
-                any(0 < self._contact_age[s] * p.period <= p.recover_land_time for s in self.foot_sides):
-            xi = self._xi_f  # just after a landing: the low-passed DCM
         xi_ref = self.pc.x[0] + self.pc.x[1] / w
         xi_T = u + (xi - u) * np.exp(w * T)
         # the nominal DCM offset of the planned step (its length and width, the recovery timing that follows)
@@ -705,14 +689,6 @@ class WalkingController:
         zmp_now = gait.sample(self.knots, np.array([t]))[0]
         self._plan(step.side, new.t_lift, zmp_now, t, first=new, quick=0)
 
-    def _swing_acceleration(self, step: gait.Step) -> float:
-        """|a_h|, the planned swing sole's horizontal acceleration now (central difference of ``gait.swing_pose``)."""
-        if not self.p.swing_block_mass:
-            return 0.0
-        h, tm = 0.01, self.p.timing
-        x = [gait.swing_pose(step, self.time + k * h, tm.swing_height, tm.lift_fraction)[:2] for k in (-1, 0, 1)]
-        return float(np.hypot(*((x[2] - 2 * x[1] + x[0]) / h ** 2)))
-
     def _swing_blocked(self, step: gait.Step) -> None:
         """The swing foot's F/T feels a horizontal push mid-swing (it ran into something): it lands where it is now
         within ``swing_block_land_time`` instead of shoving on, and the steps after it are re-planned from there."""
@@ -787,8 +763,7 @@ class WalkingController:
                     swinging is not self._blocked and self.steps and self.steps[0] is swinging:
                 f = prop.foot_force[swinging.side]
                 phase = (self.time - swinging.t_lift) / (swinging.t_land - swinging.t_lift)
-                if np.hypot(f[0], f[1]) - p.swing_block_mass * self._swing_acceleration(swinging) > \
-                        p.swing_block_force and 0.15 < phase < 0.85:
+                if np.hypot(f[0], f[1]) > p.swing_block_force and 0.15 < phase < 0.85:
                     self._swing_blocked(swinging)
         if self.mode == "stand" and self._wants_to_walk() and len(self._stump_down) == len(self.stump):
             self._begin_walking()
@@ -815,10 +790,6 @@ class WalkingController:
         self._observe_impulse(prop, st)
         if p.recover and self.mode == "walk" and self.steps and not captured:
             w = np.sqrt(GRAVITY / self.com_height)
-            if p.recover_land_time:
-                xi = self._dcm(st, w, momentum=p.recover_momentum)
-                a = p.period / (p.recover_land_tau + p.period)
-                self._xi_f = xi if self._xi_f is None else self._xi_f + a * (xi - self._xi_f)
             err = st.com[:2] + st.com_velocity[:2] / w - (self.pc.x[0] + self.pc.x[1] / w)
             self.err_f += p.recover_filter * (err - self.err_f)
             lateral = p.recover_threshold if p.recover_threshold_lateral is None else p.recover_threshold_lateral
