@@ -10,7 +10,6 @@ and amputee_approach.md.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
@@ -20,7 +19,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from aihgm.tasks.walk import WalkRun  # noqa: E402
-from walk_table import walk_to  # noqa: E402
+from walk_table import run_resumable, walk_to  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 OUT_JSON, OUT_MD = HERE / "amputee_approach.json", HERE / "amputee_approach.md"
@@ -55,14 +54,9 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--seeds", type=int, default=10)
     args = parser.parse_args()
-    results = json.loads(OUT_JSON.read_text()) if OUT_JSON.exists() else {}
-    for target in TARGETS:
-        for seed in range(args.seeds):
-            key = f"{target[0]:g},{target[1]:g}/{seed}"
-            if key not in results:
-                results[key] = trial(target, seed)
-                OUT_JSON.write_text(json.dumps(results, indent=1))
-                print(key, results[key], flush=True)
+    jobs = [(f"{x:g},{y:g}/{seed}", lambda target=(x, y), seed=seed: trial(target, seed))
+            for x, y in TARGETS for seed in range(args.seeds)]
+    results = run_resumable(OUT_JSON, jobs)
     write_md(results)
     print(OUT_MD.read_text())
 

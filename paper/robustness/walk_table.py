@@ -93,8 +93,16 @@ def trial(group: str, seed: int) -> dict:
             "steps": walker.steps_taken}
 
 
-def load() -> dict:
-    return json.loads(OUT_JSON.read_text()) if OUT_JSON.exists() else {}
+def run_resumable(path: Path, jobs) -> dict:
+    """Run every ``(key, trial)`` of ``jobs`` whose key the JSON at ``path`` lacks, writing the JSON after each one
+    (an interrupted run loses nothing); returns all the results."""
+    results = json.loads(path.read_text()) if path.exists() else {}
+    for key, trial_fn in jobs:
+        if key not in results:
+            results[key] = trial_fn()
+            path.write_text(json.dumps(results, indent=1))
+            print(key, results[key], flush=True)
+    return results
 
 
 def write_md(results: dict) -> None:
@@ -121,17 +129,10 @@ def main() -> None:
     parser.add_argument("--only", default=None, choices=list(GROUPS))
     parser.add_argument("--seeds", type=int, default=None, help="run only the first N seeds of each group")
     args = parser.parse_args()
-    results = load()
-    for group, spec in GROUPS.items():
-        if args.only and group != args.only:
-            continue
-        for seed in range(spec["seeds"] if args.seeds is None else min(args.seeds, spec["seeds"])):
-            key = f"{group}/{seed}"
-            if key in results:
-                continue
-            results[key] = trial(group, seed)
-            OUT_JSON.write_text(json.dumps(results, indent=1))
-            print(key, results[key], flush=True)
+    jobs = [(f"{group}/{seed}", lambda group=group, seed=seed: trial(group, seed))
+            for group, spec in GROUPS.items() if not args.only or group == args.only
+            for seed in range(spec["seeds"] if args.seeds is None else min(args.seeds, spec["seeds"]))]
+    results = run_resumable(OUT_JSON, jobs)
     write_md(results)
     print(OUT_MD.read_text())
 
