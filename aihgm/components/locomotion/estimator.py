@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from aihgm.components.locomotion.leg_ik import SIDES, STUMP_RADIUS, RobotKinematics, quat_wxyz_to_matrix
+from aihgm.components.locomotion.leg_ik import SIDES, STUMP_RADIUS, RobotKinematics, plane_height, quat_wxyz_to_matrix
 
 
 @dataclass
@@ -77,9 +77,8 @@ class BaseEstimator:
         by that sink every cycle (≈ 1 cm per cycle: 15 cm in 24 s of walking, measured)."""
         if self._ground is None:
             return
-        a, n = self._ground
         x, y, z = self.anchors[side]
-        plane = a[2] - (n[0] * (x - a[0]) + n[1] * (y - a[1])) / n[2]
+        plane = plane_height(*self._ground, x, y)
         if abs(z - plane) < self.ground_snap:
             self.anchors[side][2] = plane
 

@@ -30,6 +30,11 @@ def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
     return pin.rpy.rpyToMatrix(roll, pitch, yaw)
 
 
+def plane_height(point, normal, x: float, y: float) -> float:
+    """Height at (x, y) of the plane through ``point`` with ``normal``: z = z₀ − (n_x (x − x₀) + n_y (y − y₀)) / n_z."""
+    return point[2] - (normal[0] * (x - point[0]) + normal[1] * (y - point[1])) / normal[2]
+
+
 def quat_wxyz_to_matrix(q: np.ndarray) -> np.ndarray:
     w, x, y, z = q
     return np.array([

@@ -34,7 +34,7 @@ from aihgm.components.locomotion.com_plan import dcm_offset
 from aihgm.components.locomotion.estimator import BaseEstimator
 from aihgm.components.locomotion.footsteps import Foothold, StepLimits, next_footstep, other, rot, wrap
 from aihgm.components.locomotion.impulse import ImpulseObserver
-from aihgm.components.locomotion.leg_ik import SIDES, LegIK, RobotKinematics, rpy_matrix, yaw_matrix
+from aihgm.components.locomotion.leg_ik import SIDES, LegIK, RobotKinematics, plane_height, rpy_matrix, yaw_matrix
 from aihgm.components.locomotion.preview import GRAVITY, DCMPlanTracker, PreviewController
 from aihgm.components.locomotion.sole import SOLE_MAX, SOLE_MIN, admit_sole_tilt, sole_cop
 from aihgm.components.locomotion.wbik import WholeBodyIK
@@ -238,11 +238,6 @@ def tilt_matrix(normal) -> np.ndarray:
     if s < 1e-9:
         return np.eye(3)
     return pin.exp3(axis / s * np.arctan2(s, n[2]))
-
-
-def plane_height(point, normal, x: float, y: float) -> float:
-    """Height at (x, y) of the plane through ``point`` with ``normal``: z = z₀ − (n_x (x − x₀) + n_y (y − y₀)) / n_z."""
-    return point[2] - (normal[0] * (x - point[0]) + normal[1] * (y - point[1])) / normal[2]
 
 
 class WalkingController:
