@@ -259,8 +259,10 @@ class WalkingController:
                              recover_ss_time=params.amputee_recover_ss_time,
                              # the amputee keeps the slower turning and timeline of before the walking-speed tuning
                              recover_max_turn=None, short_step_ss_time=None, early_touchdown_shift_min_travel=0.0,
-                             # ... and the catch of before its CoP / momentum / share terms (its distance: 3.0 m)
-                             recover_cop_weight=0.0, recover_momentum=False, recover_share=1.0)
+                             # ... the catch of before its CoP / momentum / share terms (its distance: 3.0 m), and
+                             # the stop's closing step and turning steps' timing of before
+                             recover_cop_weight=0.0, recover_momentum=False, recover_share=1.0,
+                             final_skip_travel=0.0, turn_step_ss_time=None)
         self.p = params
         self.sides = SIDES  # every leg is placed by the IK (a stump by its end point)
         self.foot_sides = tuple(s for s in SIDES if s not in self.stump)  # legs with a foot (sole pose, F/T)
@@ -459,9 +461,8 @@ class WalkingController:
             start = feet[swing].copy()
             n = normals[stance_side]  # the ground is taken to continue in the stance foot's plane
             end = np.array([nxt.x, nxt.y, plane_height(feet[stance_side], n, nxt.x, nxt.y), nxt.yaw])
-            if arrived and arrived_once and not self.stump and \
-                    np.hypot(*(end[:2] - start[:2])) < p.final_skip_travel and \
-                    abs(wrap(end[3] - start[3])) < p.final_skip_turn:
+            travel, turn = np.hypot(*(end[:2] - start[:2])), abs(wrap(end[3] - start[3]))
+            if arrived and arrived_once and travel < p.final_skip_travel and turn < p.final_skip_turn:
                 # the closing step would hardly move the foot: stand as they are (the plan counts as ending where
                 # it would have, so that the replanning at touchdowns (``final_planned``) is as before)
                 t += (p.recover_ss_time + p.recover_ds_time) if quick > 0 else (tm.ss_time + tm.ds_time)
@@ -473,23 +474,18 @@ class WalkingController:
             ss, ds = (p.recover_ss_time, p.recover_ds_time) if fast else (tm.ss_time, tm.ds_time)
             if stance_side in self.stump:  # on a point the CoM cannot be held: a short single support
                 ss = min(ss, p.amputee_stump_ss_time)
-            elif p.short_step_ss_time and not fast and np.hypot(*(end[:2] - start[:2])) < p.short_step_travel and \
-                    abs(wrap(end[3] - start[3])) > p.short_step_turn:
+            elif p.short_step_ss_time and not fast and travel < p.short_step_travel and turn > p.short_step_turn:
                 ss = p.short_step_ss_time  # a step turning in place: no momentum to catch, the swing is short
-            elif p.turn_step_ss_time and not fast and not self.stump and \
-                    abs(wrap(end[3] - start[3])) > p.short_step_turn:
+            elif p.turn_step_ss_time and not fast and turn > p.short_step_turn:
                 ss = min(ss, p.turn_step_ss_time)  # a step turning while it travels
             zmp_end = None
-            if self.stump and p.amputee_zmp_roll and stance_side not in self.stump:  # heel to toe on the foot
-                roll = rot(feet[stance_side][3]) @ np.array([p.amputee_zmp_roll, 0.0])
-                mid = zmp + rot(feet[stance_side][3]) @ np.array([p.amputee_zmp_roll_centre, 0.0])
-                zmp, zmp_end = mid - roll, mid + roll
+            if self.stump and stance_side not in self.stump:  # heel to toe on the foot
+                zmp, zmp_end = self._foot_zmp_roll(zmp, feet[stance_side][3])
             ds_end = None
             if stance_side in self.stump and p.amputee_ds_reach < 1.0 and self.foot_sides:
                 f = self.foot_sides[0]  # from the foot's stance ZMP at its end (the roll's toe end)
-                z_f = self._stance_zmp(feet, f)
-                if p.amputee_zmp_roll:
-                    z_f = z_f + rot(feet[f][3]) @ np.array([p.amputee_zmp_roll_centre + p.amputee_zmp_roll, 0.0])
+                z_f, z_toe = self._foot_zmp_roll(self._stance_zmp(feet, f), feet[f][3])
+                z_f = z_f if z_toe is None else z_toe
                 ds_end = z_f + p.amputee_ds_reach * (zmp - z_f)
             steps.append(gait.Step(swing, start, end, zmp, t, t + ss, normal_start=normals[swing].copy(), normal_end=n.copy(),
                                    stance_end=zmp_end, ds_end=ds_end))
@@ -509,6 +505,16 @@ class WalkingController:
         self.final_planned = arrived_once and len(steps) > 0 and t <= horizon + 5.0
         self.steps = steps
         self.knots = gait.zmp_knots(t_now, zmp_now, steps, self._rest_zmp(feet), tm.end_time)
+
+    def _foot_zmp_roll(self, zmp, yaw: float) -> tuple[np.ndarray, np.ndarray | None]:
+        """An amputee's foot stance ZMP from heel to toe, (start, end): from ``amputee_zmp_roll`` behind to as far
+        ahead of the point ``amputee_zmp_roll_centre`` ahead of the stance ZMP ``zmp`` (no roll: (zmp, None))."""
+        p = self.p
+        if not p.amputee_zmp_roll:
+            return zmp, None
+        roll = rot(yaw) @ np.array([p.amputee_zmp_roll, 0.0])
+        mid = zmp + rot(yaw) @ np.array([p.amputee_zmp_roll_centre, 0.0])
+        return mid - roll, mid + roll
 
     def _ds_after(self, landed: str, fast: bool, ds: float) -> float:
         """The double support after ``landed`` touches down: an amputee's foot, whose ankle takes the weight at once,
