@@ -20,11 +20,11 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
+from aihgm.tasks.episode import FALL_PELVIS_HEIGHT, FALL_TILT  # noqa: E402
 from aihgm.tasks.walk import SETTLE_TIME, SUCCESS_RADIUS, WalkRun  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 OUT_JSON, OUT_MD = HERE / "walk_table.json", HERE / "walk_table.md"
-FALL_Z, FALL_TILT = 0.8, np.deg2rad(60.0)
 
 GROUPS = {
     "random_targets": dict(seeds=20, need=19, speed=0.4, perturb=[], label="20 random targets 1–5 m, any bearing"),
@@ -44,18 +44,23 @@ def random_target(seed: int) -> tuple[float, float]:
     return float(r * np.cos(bearing)), float(r * np.sin(bearing))
 
 
+def fallen(sim) -> bool:
+    """The robot has fallen: its pelvis below ``FALL_PELVIS_HEIGHT`` or tilted beyond ``FALL_TILT`` (as a task run)."""
+    return sim.pelvis_position()[2] < FALL_PELVIS_HEIGHT or sim.pelvis_tilt() > FALL_TILT
+
+
 def walk_to(run: WalkRun, target, duration: float) -> tuple[bool, float | None, float | None, float]:
     """Walk ``run`` to ``target`` for at most ``duration`` s: (success, arrival time, fall time, final pelvis error).
 
     Arrived: the walker standing at its target for ``SETTLE_TIME``; success: arrived, no fall, the pelvis within
-    ``SUCCESS_RADIUS``; a fall: pelvis below ``FALL_Z`` or tilted beyond ``FALL_TILT``.
+    ``SUCCESS_RADIUS``; a fall: :func:`fallen`.
     """
     sim, walker = run.sim, run.walker
     walker.set_target(*target)
     arrived, fell = None, None
     for _ in range(int(duration / sim.dt)):
         run.step()
-        if sim.pelvis_position()[2] < FALL_Z or sim.pelvis_tilt() > FALL_TILT:
+        if fallen(sim):
             fell = sim.time
             break
         if walker.arrived:
@@ -80,7 +85,7 @@ def trial(group: str, seed: int) -> dict:
                 here = sim.pelvis_position()[:2] if k == 0 else walker.state.pelvis[:2]
                 walker.set_target(*(here + rng.uniform(-1.0, 1.0, 2)))
             run.step()
-            if sim.pelvis_position()[2] < FALL_Z or sim.pelvis_tilt() > FALL_TILT:
+            if fallen(sim):
                 fell = sim.time
                 break
         return {"group": group, "seed": seed, "success": fell is None, "fell_at_s": fell, "steps": walker.steps_taken}
