@@ -154,6 +154,57 @@ def test_estimator_tracks_ground_truth_while_standing():
     assert max(errors) < 0.01
 
 
+def test_velocity_fusion_converges_to_a_constant_velocity_under_noise_and_rejects_a_kinematic_spike():
+    from aihgm.components.locomotion.estimator import VelocityFusion
+
+    rng = np.random.default_rng(0)
+    v_true, r = np.array([0.5, -0.2, 0.0]), 0.05
+    for reject in (False, True):
+        f = VelocityFusion(q=0.05, gate=3.0, reject=reject)
+        errors = []
+        for k in range(300):  # 12 s at 25 Hz: the accelerometer integrates to nothing (±5 mm/s noise per tick)
+            f.predict(rng.normal(0.0, 0.005, 3), 0.04)
+            f.correct(v_true + rng.normal(0.0, r, 3), r)
+            errors.append(np.linalg.norm(f.v - v_true))
+        assert np.mean(errors[-100:]) < 0.5 * r * np.sqrt(3)  # well inside the measurements' own noise
+        before = f.v.copy()
+        f.predict(np.zeros(3), 0.04)
+        taken = f.correct(v_true + np.array([0.6, 0.0, 0.0]), r)  # a landing's kinematic spike
+        assert np.linalg.norm(f.v - before) < 0.05 and taken == (not reject)
+        f.predict(np.array([0.3, 0.0, 0.0]), 0.04)  # a push the accelerometer feels: followed at once
+        f.correct(v_true + rng.normal(0.0, r, 3), r)  # (the legs lag)
+        assert f.v[0] - v_true[0] > 0.25
+
+
+def test_fused_velocity_follows_a_push_better_than_kinematics_alone():
+    """Standing pushed: the accelerometer (proper acceleration, IMU frame, sampled at 500 Hz) fused with the legs'
+    kinematic velocity tracks the simulator's pelvis velocity closer than the kinematic velocity does."""
+    from aihgm.components.impedance import default_gains, impedance_torque
+    from aihgm.components.locomotion.estimator import BaseEstimator, VelocityFusion
+    from aihgm.sim.simulator import Simulator
+    from aihgm.worlds import build_world
+
+    sim = Simulator(build_world("flat", ["push=40,from=back,at=0.3"]), seed=0, encoder_noise=1e-3)
+    kin = RobotKinematics(sim.joints)
+    est = BaseEstimator(kin, fusion=VelocityFusion(q=0.05, reject=True), per_foot=True)
+    gains = default_gains(sim.joints)
+    q_set = np.array([NOMINAL_POSE[n] for n in sim.joints])
+    est.initialise(sim.sense(), (0.0, 0.0))
+    fused, kinematic = [], []
+    for k in range(1, 600):
+        prop = sim.sense()
+        if k % 20 == 0:
+            st = est.update(prop)
+            true = sim.data.qvel[:3]  # the pelvis' world velocity
+            fused.append(np.linalg.norm(st.velocity - true))
+            kinematic.append(np.linalg.norm(est.kinematic_velocity - true))
+        else:
+            est.imu_sample(prop.pelvis_accelerometer, prop.pelvis_orientation, sim.dt)
+        sim.step(impedance_torque(q_set, prop.q, prop.dq, gains.kp, gains.kd, sim.effort))
+    fused, kinematic = fused[5:], kinematic[5:]  # (after the first 0.2 s: the start pose settling)
+    assert max(fused) < 0.03 and np.mean(fused) < 0.5 * np.mean(kinematic)
+
+
 # -- the ZMP-preview walker's pieces ------------------------------------------------------------------------------
 from aihgm.components.locomotion import gait  # noqa: E402
 from aihgm.components.locomotion.preview import DCMPlanTracker, PreviewController, cart_table  # noqa: E402

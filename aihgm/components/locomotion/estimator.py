@@ -12,6 +12,10 @@
 * Velocity: the anchored feet do not move, J_sole [v_pelvis; ω; q̇] = 0, solved (least squares over the loaded
   feet) for the pelvis' linear velocity given ω from the gyro; the CoM velocity is then J_com [v; ω; q̇].
 
+* Velocity fusion (optional, :class:`VelocityFusion`): the IMU's accelerometer, integrated between ticks, predicts the
+  pelvis velocity and the kinematic velocity above corrects it (a Kalman filter, after Bloesch et al. 2012); the CoM
+  velocity keeps the kinematic relative part J_com [v; ω; q̇] − v and takes the fused pelvis velocity.
+
 No simulator ground truth enters; drift comes from foot slip and encoder noise only.
 """
 
@@ -22,7 +26,58 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from aihgm.body.valkyrie_table import PELVIS_IMU
 from aihgm.components.locomotion.leg_ik import SIDES, STUMP_RADIUS, RobotKinematics, plane_height, quat_wxyz_to_matrix
+
+
+GRAVITY_VECTOR = np.array([0.0, 0.0, -9.81])
+IMU_OFFSET = np.array(PELVIS_IMU)  # the pelvis IMU's site in the pelvis frame
+
+
+class VelocityFusion:
+    """Kalman filter on the IMU site's world velocity v, fusing its accelerometer with leg kinematics.
+
+    The accelerometer reads the proper acceleration in the IMU frame, a = Rᵀ (v̇ − g) (+9.81 up at rest), so between
+    two ticks v moves by Δv = Σ_i (R_i a_i + g) δt_i over the samples since the last tick. Per axis (the three share
+    one variance P):
+
+        predict   v⁻ = v + Δv,                 P⁻ = P + q² Δt          (q: the integrated acceleration's noise)
+        correct   z = a loaded foot's kinematic velocity (the foot still), r its standard deviation:
+                  K = P⁻ / (P⁻ + r²),   v = v⁻ + K (z − v⁻),   P = (1 − K) P⁻
+
+    The caller raises r for a foot just landed or lightly loaded. An innovation beyond ``gate`` standard deviations,
+    |z − v⁻|² > gate² (P⁻ + r²), is a slipping or bouncing foot: with ``reject`` it is dropped, else its variance is
+    raised until it reaches the gate (v moves by at most gate √P⁻ toward it). No measurement (no foot loaded): the
+    prediction alone.
+    """
+
+    def __init__(self, q: float = 0.1, gate: float = 3.0, reject: bool = False):
+        self.q, self.gate, self.reject = q, gate, reject
+        self.v: np.ndarray | None = None
+        self.P = 0.0
+
+    def predict(self, dv, dt: float) -> None:
+        if self.v is not None:
+            self.v = self.v + np.asarray(dv, float)
+            self.P += self.q ** 2 * dt
+
+    def correct(self, z, r: float) -> bool:
+        """Take the measurement z (std r); False if it was rejected as an outlier."""
+        z = np.asarray(z, float)
+        if self.v is None:  # the first measurement starts the filter
+            self.v, self.P = z.copy(), r ** 2
+            return True
+        r2 = r ** 2
+        nu = z - self.v
+        d2 = float(nu @ nu)
+        if self.gate and d2 > self.gate ** 2 * (self.P + r2):
+            if self.reject:
+                return False
+            r2 = d2 / self.gate ** 2 - self.P  # only as far as the gate
+        K = self.P / (self.P + r2)
+        self.v = self.v + K * nu
+        self.P *= 1.0 - K
+        return True
 
 
 @dataclass
@@ -41,8 +96,25 @@ class BaseState:
 
 class BaseEstimator:
     def __init__(self, kin: RobotKinematics, start_pelvis=(0.0, 0.0, 1.0), contact_load: float = 120.0,
-                 release_load: float = 60.0, stump_height: float = 0.02, ground_snap: float = 0.03):
+                 release_load: float = 60.0, stump_height: float = 0.02, ground_snap: float = 0.03,
+                 fusion: VelocityFusion | None = None, r_kin: float = 0.1, r_touchdown: float = 0.3,
+                 touchdown_ticks: int = 2, per_foot: bool = False, dead_reckoning: bool = False,
+                 period: float = 0.04):
+        """``fusion``: fuse the IMU's accelerometer into the velocity (None: kinematic velocity only), the kinematic
+        velocity's standard deviation ``r_kin``, or ``r_touchdown`` for ``touchdown_ticks`` after a foot's contact
+        onset; ``per_foot``: each loaded foot's own kinematic velocity is a measurement (r scaled by √(top load /
+        its load), the touchdown's r only for the foot landing), else their least-squares one (the touchdown's r
+        while any foot lands); ``dead_reckoning``: with the fusion, while no loaded foot is anchored (both feet
+        bouncing off the ground after a long step) the pelvis moves with the last fused velocity (else it stays
+        where it was, and the next foot to land is anchored that far off); ``period``: the update's interval (the
+        accelerometer's sample at an update covers what :meth:`imu_sample` did not)."""
         self.kin = kin
+        self.fusion, self.touchdown_ticks, self.period = fusion, touchdown_ticks, period
+        self.r_kin, self.r_touchdown, self.per_foot, self.dead_reckoning = r_kin, r_touchdown, per_foot, dead_reckoning
+        self.kinematic_velocity = np.zeros(3)  # the pelvis' world velocity from the legs alone (last update)
+        self.foot_velocities: dict = {}  # side -> the pelvis' world velocity that foot's kinematics implies
+        self._dv, self._dt = np.zeros(3), 0.0  # the accelerometer's integral since the last update
+        self._age = {s: 0 for s in SIDES}  # updates since each leg's contact onset (0: not in contact)
         self.stump_height = stump_height  # m, above the anchored foot's ground at which a stump may touch down
         self._shank = {s: None for s in kin.stump}  # the stump's shank attitude at the last update (rolling)
         self._up = np.array([0.0, 0.0, STUMP_RADIUS])
@@ -68,7 +140,16 @@ class BaseEstimator:
             down = s in sensed or rel[s][0][2] - low < 0.01
             self.anchors[s] = self.pelvis + rel[s][0] if down else None
             self.contact[s] = down
+        self._dv[:], self._dt = 0.0, 0.0
+        if self.fusion is not None:
+            self.fusion.v = None
         return self.update(prop)
+
+    def imu_sample(self, accelerometer, orientation, dt: float) -> None:
+        """One accelerometer sample between updates (proper acceleration in the IMU frame, the IMU's orientation
+        quaternion w, x, y, z), covering ``dt``: Δv += (R a + g) dt for the velocity fusion."""
+        self._dv += (quat_wxyz_to_matrix(orientation) @ np.asarray(accelerometer, float) + GRAVITY_VECTOR) * dt
+        self._dt += dt
 
     def _snap_to_ground(self, side: str) -> None:
         """A sensed foot landing while only a stump carried the estimate takes its height from the ground its foot
@@ -135,6 +216,8 @@ class BaseEstimator:
         if anchored:
             w = np.array([max(load[s], 1.0) for s in anchored])
             pelvis = sum(wi * (self.anchors[s] - rel[s][0]) for wi, s in zip(w, anchored)) / w.sum()
+        elif self.dead_reckoning and self.fusion is not None and self.state is not None:
+            pelvis = self.pelvis + self.period * self.state.velocity  # no foot anchored: carried by the fused velocity
         else:
             pelvis = self.pelvis
         for s in SIDES:
@@ -155,7 +238,7 @@ class BaseEstimator:
         v[:] = 0.0
         v[3:6] = omega
         v[kin.v_index] = prop.dq
-        A, b = [], []
+        A, b, feet = [], [], {}
         top = max(load[s] for s in loaded)
         for s in loaded:
             if top > 0 and load[s] < 0.3 * top:  # a foot barely loaded may be sliding or lifting: no velocity evidence
@@ -163,8 +246,16 @@ class BaseEstimator:
             wgt = np.sqrt(max(load[s], 1.0) / max(top, 1.0))
             J = kin.contact_jacobian(d, s)
             A.append(wgt * J[:, :3]), b.append(-wgt * (J @ v))
+            feet[s] = (wgt, J[:, :3], -(J @ v))
         A, b = np.vstack(A), np.concatenate(b)
         v_local = np.linalg.lstsq(A, b, rcond=None)[0]  # base linear velocity in the pelvis frame
+        for s in SIDES:
+            self._age[s] = self._age[s] + 1 if self.contact[s] else 0
+        self.kinematic_velocity = R @ v_local
+        if self.fusion is not None:
+            self.foot_velocities = {s: (wgt, R @ np.linalg.lstsq(Js, bs, rcond=None)[0])
+                                    for s, (wgt, Js, bs) in feet.items()}
+            v_local = R.T @ self._fuse(prop, R, R @ v_local, omega)
         v[:3] = v_local
         Jc = pin.jacobianCenterOfMass(m, d, self._q, True)
         com_rel = d.com[0].copy()
@@ -176,3 +267,24 @@ class BaseEstimator:
             anchors={s: (None if self.anchors[s] is None else self.anchors[s].copy()) for s in SIDES},
             yaw=float(np.arctan2(R[1, 0], R[0, 0])))
         return self.state
+
+    def _fuse(self, prop, R, v_kin, omega) -> np.ndarray:
+        """The pelvis' world velocity fused with the accelerometer (:class:`VelocityFusion` on the IMU's site, whose
+        velocity is the pelvis' plus ω × R r_imu); the accelerometer's sample at this update covers the rest of the
+        interval that :meth:`imu_sample` did not."""
+        rest = self.period - self._dt
+        if rest > 1e-9:
+            self.imu_sample(prop.pelvis_accelerometer, prop.pelvis_orientation, rest)
+        lever = np.cross(R @ omega, R @ IMU_OFFSET)
+        f = self.fusion
+        f.predict(self._dv, self._dt)
+        self._dv[:], self._dt = 0.0, 0.0
+        landing = {s for s in SIDES if 0 < self._age[s] <= self.touchdown_ticks}
+        if not any(self.contact.values()):  # no foot on the ground: the accelerometer alone
+            pass
+        elif self.per_foot:
+            for s, (wgt, v_s) in self.foot_velocities.items():
+                f.correct(v_s + lever, (self.r_touchdown if s in landing else self.r_kin) / wgt)
+        else:
+            f.correct(v_kin + lever, self.r_touchdown if landing else self.r_kin)
+        return (f.v if f.v is not None else v_kin + lever) - lever

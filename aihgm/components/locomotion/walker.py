@@ -31,7 +31,7 @@ from aihgm.body.valkyrie_table import JOINTS, NOMINAL_POSE
 from aihgm.components.impedance import default_gains
 from aihgm.components.locomotion import gait
 from aihgm.components.locomotion.com_plan import dcm_offset
-from aihgm.components.locomotion.estimator import BaseEstimator
+from aihgm.components.locomotion.estimator import BaseEstimator, VelocityFusion
 from aihgm.components.locomotion.footsteps import Foothold, StepLimits, next_footstep, other, rot, wrap
 from aihgm.components.locomotion.impulse import ImpulseObserver
 from aihgm.components.locomotion.leg_ik import SIDES, LegIK, RobotKinematics, plane_height, rpy_matrix, yaw_matrix
@@ -94,6 +94,19 @@ class WalkParams:
     reach_width_min: float = 0.17  # no leg crossing
     reach_width_max: float = 0.45
     ik_iterations: int = 2
+    # base velocity: the pelvis IMU's accelerometer (integrated at the joint loop's rate, :meth:`imu_sample`) fused
+    # with the legs' kinematic velocity in a Kalman filter (:class:`.estimator.VelocityFusion`; False: kinematic only):
+    # q the integrated acceleration's noise (m/s/√s), r the kinematic velocity's (m/s), ``imu_r_touchdown`` its noise
+    # for ``imu_touchdown_ticks`` after a foot's contact onset, innovations beyond ``imu_gate`` σ clipped to it
+    imu_fusion: bool = False
+    imu_q: float = 0.1
+    imu_r: float = 0.1
+    imu_r_touchdown: float = 0.3
+    imu_gate: float = 3.0
+    imu_reject: bool = False  # an innovation beyond the gate is dropped (else taken only as far as the gate)
+    imu_touchdown_ticks: int = 2
+    imu_per_foot: bool = False  # each loaded foot's kinematic velocity a measurement (else their least squares)
+    imu_dead_reckoning: bool = False  # no loaded foot anchored: the pelvis position moves with the fused velocity
     zmp_inward: float = 0.03  # m, single-support ZMP reference shifted from the sole centre toward the other foot
     zmp_forward: float = 0.0  # m, ... and forward
     leg_damping: tuple = (("HipYaw", 40.0), ("HipRoll", 150.0), ("HipPitch", 150.0), ("KneePitch", 70.0))  # N·m·s/rad
@@ -269,7 +282,10 @@ class WalkingController:
         self.ik = WholeBodyIK(self.kin, iterations=params.ik_iterations)
         self.leg_ik = LegIK(self.kin)
         self.leg_ik_q: dict = {}
-        self.est = BaseEstimator(self.kin)
+        fusion = VelocityFusion(params.imu_q, params.imu_gate, params.imu_reject) if params.imu_fusion else None
+        self.est = BaseEstimator(self.kin, fusion=fusion, r_kin=params.imu_r, r_touchdown=params.imu_r_touchdown,
+                                 touchdown_ticks=params.imu_touchdown_ticks, per_foot=params.imu_per_foot,
+                                 dead_reckoning=params.imu_dead_reckoning, period=params.period)
         self._contact_age = {s: 0 for s in SIDES}  # ticks each foot has been in contact (estimator)
         self.start = start
         self.q_nominal = np.array([NOMINAL_POSE[n] for n in self.joints])
@@ -329,6 +345,15 @@ class WalkingController:
             self.arms[name] = float(angle)
             if self.initialised:
                 self.q_fixed[self.joints.index(name)] = float(angle)
+
+    @property
+    def fuses_imu(self) -> bool:
+        """The estimator wants the accelerometer between ticks (:meth:`imu_sample`)."""
+        return self.est.fusion is not None
+
+    def imu_sample(self, accelerometer, orientation, dt: float) -> None:
+        """A pelvis IMU sample between ticks (the joint loop's rate), for the estimator's velocity fusion."""
+        self.est.imu_sample(accelerometer, orientation, dt)
 
     # -- state ---------------------------------------------------------------------------------------------------
     def _init(self, prop) -> None:
