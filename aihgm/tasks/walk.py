@@ -1,7 +1,8 @@
 """``aihgm run walk --target X,Y [--heading H]``: the stability level's walking controller takes the pelvis to a target.
 
-The walker (:class:`aihgm.components.locomotion.WalkingController`) runs at 25 Hz and sees only the proprioception;
-the joint level (impedance about the walker's set-point ramp plus its feedforward torque) runs at 500 Hz. Ground
+The walker (:class:`aihgm.components.locomotion.WalkingController`) runs at 25 Hz and sees only the proprioception
+(its estimator also integrates the pelvis accelerometer at 500 Hz between ticks); the joint level (impedance about the
+walker's set-point ramp plus its feedforward torque) runs at 500 Hz. Ground
 truth (pelvis position, CoM) is read only for the summary and the plots.
 
 Success: the pelvis within ``SUCCESS_RADIUS`` of the target, the walker standing there, and no fall. The run ends

@@ -340,6 +340,7 @@ def _walker_in_single_support(push_velocity=(0.0, 0.0), **params):
     w = WalkingController(tuple(JOINT_NAMES), replace(WalkParams(), **{"recover_cop_weight": 0.0, **params}))
     prop = SimpleNamespace(q=np.array([NOMINAL_POSE[n] for n in JOINT_NAMES]), dq=np.zeros(len(JOINT_NAMES)),
                            pelvis_orientation=np.array([1.0, 0, 0, 0]), pelvis_gyro=np.zeros(3),
+                           pelvis_accelerometer=np.array([0.0, 0.0, 9.81]),
                            foot_force={s: np.array([0.0, 0.0, -680.0]) for s in SIDES})
     w._init(prop)
     w.set_target(3.0, 0.0)

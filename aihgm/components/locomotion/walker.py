@@ -68,7 +68,8 @@ class WalkParams:
     recover_ds_time: float = 0.15  # s
     recover_steps: int = 2  # steps after the re-aimed one that keep the short timing
     recover_blank: int = 1  # ticks after a foot's contact onset in which no step adjustment fires: the landing impact
-    # makes the kinematic CoM velocity spike (1.16 m/s estimated for 0.6 true), faking a push (0: off)
+    # makes the kinematic CoM velocity spike (1.16 m/s estimated for 0.6 true), faking a push (0: off; with
+    # ``imu_fusion`` 0 gives every group's counts as 1, push back 0.369 against 0.371 m/s)
     recover_again_time: float | None = 0.25  # s: a re-aimed step is re-aimed again only while at least this long
     # remains to its landing (a second re-aim late in a fast swing asks more than the leg can do; None: any time)
     recover_max_turn: tuple | None = (0.40, 0.20)  # rad (out, in): those steps turn no more (None: as ``limits``)
@@ -94,19 +95,23 @@ class WalkParams:
     reach_width_min: float = 0.17  # no leg crossing
     reach_width_max: float = 0.45
     ik_iterations: int = 2
-    # base velocity: the pelvis IMU's accelerometer (integrated at the joint loop's rate, :meth:`imu_sample`) fused
-    # with the legs' kinematic velocity in a Kalman filter (:class:`.estimator.VelocityFusion`; False: kinematic only):
-    # q the integrated acceleration's noise (m/s/√s), r the kinematic velocity's (m/s), ``imu_r_touchdown`` its noise
-    # for ``imu_touchdown_ticks`` after a foot's contact onset, innovations beyond ``imu_gate`` σ clipped to it
-    imu_fusion: bool = False
-    imu_q: float = 0.1
+    # base velocity: the pelvis IMU's accelerometer (integrated at the joint loop's rate: the loop calls
+    # :meth:`imu_sample` between ticks, else the tick's one sample stands for the whole tick) fused with the legs'
+    # kinematic velocity in a Kalman filter (:class:`.estimator.VelocityFusion`; False: kinematic only): q the
+    # integrated acceleration's noise (m/s/√s), r the kinematic velocity's (m/s), ``imu_r_touchdown`` its noise for
+    # ``imu_touchdown_ticks`` after a foot's contact onset, innovations beyond ``imu_gate`` σ dropped (``imu_reject``)
+    # or clipped to it. Its CoM velocity error 3–7 cm/s RMS → 0.8–2.2 cm/s, a landing's spike 0.39–0.57 m/s → 0.04–0.13
+    # (offline, table trials); push front / back, glass, obstacles faster or more often caught (``walk_notes.md``)
+    imu_fusion: bool = True
+    imu_q: float = 0.05  # (0.1: offline RMS errors ≈ 1.3× larger)
     imu_r: float = 0.1
     imu_r_touchdown: float = 0.3
     imu_gate: float = 3.0
-    imu_reject: bool = False  # an innovation beyond the gate is dropped (else taken only as far as the gate)
+    imu_reject: bool = True  # an innovation beyond the gate is dropped (else taken only as far as the gate)
     imu_touchdown_ticks: int = 2
-    imu_per_foot: bool = False  # each loaded foot's kinematic velocity a measurement (else their least squares)
-    imu_dead_reckoning: bool = False  # no loaded foot anchored: the pelvis position moves with the fused velocity
+    imu_per_foot: bool = True  # each loaded foot's kinematic velocity a measurement (else their least squares)
+    imu_dead_reckoning: bool = True  # no loaded foot anchored: the pelvis position moves with the fused velocity
+    # (a long catch step's feet both bouncing off the ground froze it: 0.15 m of DCM error at 0.9 m/s)
     zmp_inward: float = 0.03  # m, single-support ZMP reference shifted from the sole centre toward the other foot
     zmp_forward: float = 0.0  # m, ... and forward
     leg_damping: tuple = (("HipYaw", 40.0), ("HipRoll", 150.0), ("HipPitch", 150.0), ("KneePitch", 70.0))  # N·m·s/rad
