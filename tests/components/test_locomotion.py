@@ -159,21 +159,20 @@ def test_velocity_fusion_converges_to_a_constant_velocity_under_noise_and_reject
 
     rng = np.random.default_rng(0)
     v_true, r = np.array([0.5, -0.2, 0.0]), 0.05
-    for reject in (False, True):
-        f = VelocityFusion(q=0.05, gate=3.0, reject=reject)
-        errors = []
-        for k in range(300):  # 12 s at 25 Hz: the accelerometer integrates to nothing (±5 mm/s noise per tick)
-            f.predict(rng.normal(0.0, 0.005, 3), 0.04)
-            f.correct(v_true + rng.normal(0.0, r, 3), r)
-            errors.append(np.linalg.norm(f.v - v_true))
-        assert np.mean(errors[-100:]) < 0.5 * r * np.sqrt(3)  # well inside the measurements' own noise
-        before = f.v.copy()
-        f.predict(np.zeros(3), 0.04)
-        taken = f.correct(v_true + np.array([0.6, 0.0, 0.0]), r)  # a landing's kinematic spike
-        assert np.linalg.norm(f.v - before) < 0.05 and taken == (not reject)
-        f.predict(np.array([0.3, 0.0, 0.0]), 0.04)  # a push the accelerometer feels: followed at once
-        f.correct(v_true + rng.normal(0.0, r, 3), r)  # (the legs lag)
-        assert f.v[0] - v_true[0] > 0.25
+    f = VelocityFusion(q=0.05, gate=3.0)
+    errors = []
+    for k in range(300):  # 12 s at 25 Hz: the accelerometer integrates to nothing (±5 mm/s noise per tick)
+        f.predict(rng.normal(0.0, 0.005, 3), 0.04)
+        f.correct(v_true + rng.normal(0.0, r, 3), r)
+        errors.append(np.linalg.norm(f.v - v_true))
+    assert np.mean(errors[-100:]) < 0.5 * r * np.sqrt(3)  # well inside the measurements' own noise
+    before = f.v.copy()
+    f.predict(np.zeros(3), 0.04)
+    taken = f.correct(v_true + np.array([0.6, 0.0, 0.0]), r)  # a landing's kinematic spike: dropped
+    assert not taken and np.array_equal(f.v, before)
+    f.predict(np.array([0.3, 0.0, 0.0]), 0.04)  # a push the accelerometer feels: followed at once
+    f.correct(v_true + rng.normal(0.0, r, 3), r)  # (the legs lag)
+    assert f.v[0] - v_true[0] > 0.25
 
 
 def test_fused_velocity_follows_a_push_better_than_kinematics_alone():
@@ -186,7 +185,7 @@ def test_fused_velocity_follows_a_push_better_than_kinematics_alone():
 
     sim = Simulator(build_world("flat", ["push=40,from=back,at=0.3"]), seed=0, encoder_noise=1e-3)
     kin = RobotKinematics(sim.joints)
-    est = BaseEstimator(kin, fusion=VelocityFusion(q=0.05, reject=True), per_foot=True)
+    est = BaseEstimator(kin, fusion=VelocityFusion(q=0.05))
     gains = default_gains(sim.joints)
     q_set = np.array([NOMINAL_POSE[n] for n in sim.joints])
     est.initialise(sim.sense(), (0.0, 0.0))

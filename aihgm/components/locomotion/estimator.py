@@ -46,13 +46,12 @@ class VelocityFusion:
                   K = P⁻ / (P⁻ + r²),   v = v⁻ + K (z − v⁻),   P = (1 − K) P⁻
 
     The caller raises r for a foot just landed or lightly loaded. An innovation beyond ``gate`` standard deviations,
-    |z − v⁻|² > gate² (P⁻ + r²), is a slipping or bouncing foot: with ``reject`` it is dropped, else its variance is
-    raised until it reaches the gate (v moves by at most gate √P⁻ toward it). No measurement (no foot loaded): the
+    |z − v⁻|² > gate² (P⁻ + r²), is a slipping or bouncing foot and is dropped. No measurement (no foot loaded): the
     prediction alone.
     """
 
-    def __init__(self, q: float = 0.1, gate: float = 3.0, reject: bool = False):
-        self.q, self.gate, self.reject = q, gate, reject
+    def __init__(self, q: float = 0.05, gate: float = 3.0):
+        self.q, self.gate = q, gate
         self.v: np.ndarray | None = None
         self.P = 0.0
 
@@ -69,11 +68,8 @@ class VelocityFusion:
             return True
         r2 = r ** 2
         nu = z - self.v
-        d2 = float(nu @ nu)
-        if self.gate and d2 > self.gate ** 2 * (self.P + r2):
-            if self.reject:
-                return False
-            r2 = d2 / self.gate ** 2 - self.P  # only as far as the gate
+        if float(nu @ nu) > self.gate ** 2 * (self.P + r2):
+            return False
         K = self.P / (self.P + r2)
         self.v = self.v + K * nu
         self.P *= 1.0 - K
@@ -98,19 +94,17 @@ class BaseEstimator:
     def __init__(self, kin: RobotKinematics, start_pelvis=(0.0, 0.0, 1.0), contact_load: float = 120.0,
                  release_load: float = 60.0, stump_height: float = 0.02, ground_snap: float = 0.03,
                  fusion: VelocityFusion | None = None, r_kin: float = 0.1, r_touchdown: float = 0.3,
-                 touchdown_ticks: int = 2, per_foot: bool = False, dead_reckoning: bool = False,
-                 period: float = 0.04):
-        """``fusion``: fuse the IMU's accelerometer into the velocity (None: kinematic velocity only), the kinematic
-        velocity's standard deviation ``r_kin``, or ``r_touchdown`` for ``touchdown_ticks`` after a foot's contact
-        onset; ``per_foot``: each loaded foot's own kinematic velocity is a measurement (r scaled by √(top load /
-        its load), the touchdown's r only for the foot landing), else their least-squares one (the touchdown's r
-        while any foot lands); ``dead_reckoning``: with the fusion, while no loaded foot is anchored (both feet
-        bouncing off the ground after a long step) the pelvis moves with the last fused velocity (else it stays
-        where it was, and the next foot to land is anchored that far off); ``period``: the update's interval (the
-        accelerometer's sample at an update covers what :meth:`imu_sample` did not)."""
+                 touchdown_ticks: int = 2, period: float = 0.04):
+        """``fusion``: fuse the IMU's accelerometer into the velocity (None: kinematic velocity only). Each loaded
+        foot's own kinematic velocity is then a measurement with standard deviation ``r_kin`` scaled by √(top load /
+        its load), or ``r_touchdown`` for ``touchdown_ticks`` after its contact onset; while no loaded foot is
+        anchored (both feet bouncing off the ground after a long step) the pelvis moves with the last fused
+        velocity (without it, it stays where it was, and the next foot to land is anchored that far off).
+        ``period``: the update's interval (the accelerometer's sample at an update covers what :meth:`imu_sample`
+        did not)."""
         self.kin = kin
         self.fusion, self.touchdown_ticks, self.period = fusion, touchdown_ticks, period
-        self.r_kin, self.r_touchdown, self.per_foot, self.dead_reckoning = r_kin, r_touchdown, per_foot, dead_reckoning
+        self.r_kin, self.r_touchdown = r_kin, r_touchdown
         self.kinematic_velocity = np.zeros(3)  # the pelvis' world velocity from the legs alone (last update)
         self.foot_velocities: dict = {}  # side -> the pelvis' world velocity that foot's kinematics implies
         self._dv, self._dt = np.zeros(3), 0.0  # the accelerometer's integral since the last update
@@ -216,7 +210,7 @@ class BaseEstimator:
         if anchored:
             w = np.array([max(load[s], 1.0) for s in anchored])
             pelvis = sum(wi * (self.anchors[s] - rel[s][0]) for wi, s in zip(w, anchored)) / w.sum()
-        elif self.dead_reckoning and self.fusion is not None and self.state is not None:
+        elif self.fusion is not None and self.state is not None:
             pelvis = self.pelvis + self.period * self.state.velocity  # no foot anchored: carried by the fused velocity
         else:
             pelvis = self.pelvis
@@ -280,11 +274,7 @@ class BaseEstimator:
         f.predict(self._dv, self._dt)
         self._dv[:], self._dt = 0.0, 0.0
         landing = {s for s in SIDES if 0 < self._age[s] <= self.touchdown_ticks}
-        if not any(self.contact.values()):  # no foot on the ground: the accelerometer alone
-            pass
-        elif self.per_foot:
+        if any(self.contact.values()):  # else no foot on the ground: the accelerometer alone
             for s, (wgt, v_s) in self.foot_velocities.items():
                 f.correct(v_s + lever, (self.r_touchdown if s in landing else self.r_kin) / wgt)
-        else:
-            f.correct(v_kin + lever, self.r_touchdown if landing else self.r_kin)
         return (f.v if f.v is not None else v_kin + lever) - lever

@@ -99,19 +99,17 @@ class WalkParams:
     # :meth:`imu_sample` between ticks, else the tick's one sample stands for the whole tick) fused with the legs'
     # kinematic velocity in a Kalman filter (:class:`.estimator.VelocityFusion`; False: kinematic only): q the
     # integrated acceleration's noise (m/s/√s), r the kinematic velocity's (m/s), ``imu_r_touchdown`` its noise for
-    # ``imu_touchdown_ticks`` after a foot's contact onset, innovations beyond ``imu_gate`` σ dropped (``imu_reject``)
-    # or clipped to it. Its CoM velocity error 3–7 cm/s RMS → 0.8–2.2 cm/s, a landing's spike 0.39–0.57 m/s → 0.04–0.13
-    # (offline, table trials); push front / back, glass, obstacles faster or more often caught (``walk_notes.md``)
+    # ``imu_touchdown_ticks`` after a foot's contact onset, innovations beyond ``imu_gate`` σ dropped; each loaded
+    # foot's kinematic velocity is a measurement, and with no loaded foot anchored the pelvis moves with the fused
+    # velocity (a long catch step's feet both bouncing off the ground froze it: 0.15 m of DCM error at 0.9 m/s).
+    # Its CoM velocity error 3–7 cm/s RMS → 0.8–2.2 cm/s, a landing's spike 0.39–0.57 m/s → 0.04–0.13 (offline,
+    # table trials); push front / back, glass, obstacles faster or more often caught (``walk_notes.md``)
     imu_fusion: bool = True
     imu_q: float = 0.05  # (0.1: offline RMS errors ≈ 1.3× larger)
     imu_r: float = 0.1
     imu_r_touchdown: float = 0.3
     imu_gate: float = 3.0
-    imu_reject: bool = True  # an innovation beyond the gate is dropped (else taken only as far as the gate)
     imu_touchdown_ticks: int = 2
-    imu_per_foot: bool = True  # each loaded foot's kinematic velocity a measurement (else their least squares)
-    imu_dead_reckoning: bool = True  # no loaded foot anchored: the pelvis position moves with the fused velocity
-    # (a long catch step's feet both bouncing off the ground froze it: 0.15 m of DCM error at 0.9 m/s)
     zmp_inward: float = 0.03  # m, single-support ZMP reference shifted from the sole centre toward the other foot
     zmp_forward: float = 0.0  # m, ... and forward
     leg_damping: tuple = (("HipYaw", 40.0), ("HipRoll", 150.0), ("HipPitch", 150.0), ("KneePitch", 70.0))  # N·m·s/rad
@@ -287,10 +285,9 @@ class WalkingController:
         self.ik = WholeBodyIK(self.kin, iterations=params.ik_iterations)
         self.leg_ik = LegIK(self.kin)
         self.leg_ik_q: dict = {}
-        fusion = VelocityFusion(params.imu_q, params.imu_gate, params.imu_reject) if params.imu_fusion else None
+        fusion = VelocityFusion(params.imu_q, params.imu_gate) if params.imu_fusion else None
         self.est = BaseEstimator(self.kin, fusion=fusion, r_kin=params.imu_r, r_touchdown=params.imu_r_touchdown,
-                                 touchdown_ticks=params.imu_touchdown_ticks, per_foot=params.imu_per_foot,
-                                 dead_reckoning=params.imu_dead_reckoning, period=params.period)
+                                 touchdown_ticks=params.imu_touchdown_ticks, period=params.period)
         self._contact_age = {s: 0 for s in SIDES}  # ticks each foot has been in contact (estimator)
         self.start = start
         self.q_nominal = np.array([NOMINAL_POSE[n] for n in self.joints])
