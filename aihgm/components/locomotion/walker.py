@@ -208,6 +208,19 @@ class WalkParams:
     amputee_approach_lateral: float = 0.2  # m
     amputee_approach_arrive: float | None = 0.09  # m (None: ``limits.arrive_distance``)
     amputee_start_stump: bool = True  # every amputee walk starts on the foot, the stump swinging first
+    # crab compensation: the capture lands the foot inward, so the amputee walks at an angle γ to its heading, toward
+    # the stump; the planned heading is the bearing to the target turned by the estimate of γ (the other way), which
+    # starts at ``amputee_crab`` toward the foot's side and, at each of the foot's landings, moves the fraction
+    # ``amputee_crab_gain`` toward the angle between the mean yaw and the feet's midpoint's travel since the previous
+    # one (0, 0: off)
+    amputee_crab: float = 0.0  # rad
+    amputee_crab_gain: float = 0.0
+    # the stop at the foot's landing (None: off): on the approach, a foot landing that leaves the feet's midpoint within
+    # ``amputee_stop_radius`` of the target, the foot no more than ``amputee_stop_stagger`` ahead of or behind the
+    # stump (its frame), ends the walk there: the ZMP goes to the resting point and the stump's closing step is not
+    # taken (its 0.9 s swing and the double support before it)
+    amputee_stop_radius: float | None = None  # m
+    amputee_stop_stagger: float = 0.15  # m
 
 
 @dataclass
@@ -312,6 +325,8 @@ class WalkingController:
         self.c = np.zeros(2)
         self._planned_target = None
         self._approach_yaw = None
+        self._crab = 0.0  # the amputee's crab angle estimate (``amputee_crab``), rad, positive: walking right of its yaw
+        self._crab_mid = None  # the feet's midpoint and mean yaw at the foot's last landing
         self.impulse = ImpulseObserver(self.kin.mass, params.period, params.recover_impulse_window,
                                        params.recover_impulse)  # (for ``recover_push_wait``)
 
@@ -365,6 +380,8 @@ class WalkingController:
             self.q_fixed[self.joints.index(name)] = angle
         self.dcm_error = np.zeros(2)
         self._stump_down = {s for s in self.stump if st.contact.get(s)}
+        if self.stump:  # the crab toward the stump: positive (right of the yaw) for a right stump
+            self._crab = self.p.amputee_crab * (1.0 if self.stump[0] == "right" else -1.0)
         self.initialised = True
 
     def _rest_zmp(self, feet) -> np.ndarray:
@@ -409,17 +426,47 @@ class WalkingController:
             return self.target, self.heading, lim
         if self._approach_yaw is None:
             d = self.target - self._midpoint()
-            if np.hypot(*d) > p.amputee_approach:
-                return self.target, self.heading, lim
-            self._approach_yaw = float(np.arctan2(d[1], d[0])) if self.heading is None else self.heading
+            if np.hypot(*d) > p.amputee_approach:  # the bearing turned by the crab: the target turned about the centre
+                return self._crabbed(stance, lim), self.heading, lim
+            self._approach_yaw = float(np.arctan2(d[1], d[0])) + self._crab if self.heading is None else self.heading
         sgn = 1.0 if stance.side == "right" else -1.0  # the centre lies toward the swing side
         c = stance.xy + rot(stance.yaw) @ np.array([0.0, sgn * lim.width / 2])
         e = np.array([np.cos(self._approach_yaw), np.sin(self._approach_yaw)])
         n = np.array([-e[1], e[0]])
         g = self.target - c
-        goal = c + e * (e @ g) + n * np.clip(n @ g, -p.amputee_approach_lateral, p.amputee_approach_lateral)
+        if self._crab:  # the walk goes along m, γ right of the heading: the target's distance along it and across
+            m = rot(-self._crab) @ e
+            along, across = m @ g, np.array([-m[1], m[0]]) @ g
+        else:
+            along, across = e @ g, n @ g
+        goal = c + e * along + n * np.clip(across, -p.amputee_approach_lateral, p.amputee_approach_lateral)
         arrive = lim.arrive_distance if p.amputee_approach_arrive is None else p.amputee_approach_arrive
         return goal, self._approach_yaw, replace(lim, face_distance=np.inf, arrive_distance=arrive)
+
+    def _crabbed(self, stance: Foothold, lim: StepLimits) -> np.ndarray:
+        """The target turned by the crab estimate γ about the centre c the step starts from, c + R(γ) (g − c): facing
+        it, the walk's direction (γ right of the heading) points at the target (``amputee_crab``)."""
+        if not self._crab:
+            return self.target
+        sgn = 1.0 if stance.side == "right" else -1.0
+        c = stance.xy + rot(stance.yaw) @ np.array([0.0, sgn * lim.width / 2])
+        return c + rot(self._crab) @ (self.target - c)
+
+    def _update_crab(self) -> None:
+        """At the foot's landing: γ ← γ + k (wrap(ψ̄ − atan2(Δm)) − γ), Δm the feet's midpoint's travel since the
+        foot's previous landing, ψ̄ the mean yaw over it, clipped to 0 … 0.6 rad toward the stump (``amputee_crab_gain``;
+        travel under 5 cm is not used)."""
+        mid, yaw = self._midpoint(), self._mean_yaw()
+        last, self._crab_mid = self._crab_mid, (mid, yaw)
+        if last is None or not self.p.amputee_crab_gain:
+            return
+        d = mid - last[0]
+        if np.hypot(*d) < 0.05:
+            return
+        mean_yaw = last[1] + wrap(yaw - last[1]) / 2
+        sgn = 1.0 if self.stump[0] == "right" else -1.0  # toward the stump: 0 … 0.6 rad (a catch step's travel says
+        gamma = sgn * np.clip(sgn * wrap(mean_yaw - float(np.arctan2(d[1], d[0]))), 0.0, 0.6)  # nothing of the crab)
+        self._crab += self.p.amputee_crab_gain * (gamma - self._crab)
 
     def _stance_zmp(self, feet, stance_side) -> np.ndarray:
         p = self.p
@@ -573,7 +620,15 @@ class WalkingController:
             R = self._ground_frame(step.side).T @ tilt_matrix(step.normal_end) @ yaw_matrix(self.feet[step.side][3])
             self.sole_tilt[step.side] = pin.rpy.matrixToRpy(R)[:2]
         self.steps_taken += 1
+        if self.stump and step.side in self.foot_sides and (self.p.amputee_crab or self.p.amputee_crab_gain):
+            self._update_crab()
         self.steps.pop(0)
+        if self.stump and step.side in self.foot_sides and self._stop_here(step.side):
+            self.steps = []  # stand on the feet as they are
+            zmp_now = gait.sample(self.knots, np.array([self.time]))[0]
+            self.knots = gait.zmp_knots(self.time, zmp_now, [], self._rest_zmp(self.feet), self.p.timing.end_time)
+            self.final_planned = True
+            return
         self.quick_left = max(0, self.quick_left - 1)
         if not self.steps or not replan:
             return
@@ -582,6 +637,16 @@ class WalkingController:
         if not self.final_planned or self._target_moved() or self.quick_left or approach:
             zmp_now = gait.sample(self.knots, np.array([self.time]))[0]
             self._plan(self.steps[0].side, self.steps[0].t_lift, zmp_now, self.time, quick=self.quick_left)
+
+    def _stop_here(self, foot: str) -> bool:
+        """The amputee's stop at the foot's landing (``amputee_stop_radius``): on the approach, the feet's midpoint
+        within the radius of the target and the foot within ``amputee_stop_stagger`` of the stump along its yaw."""
+        p = self.p
+        if p.amputee_stop_radius is None or self._approach_yaw is None or self.recovering or self.quick_left:
+            return False
+        stagger = (rot(self.feet[foot][3]).T @ (self.feet[self.stump[0]][:2] - self.feet[foot][:2]))[0]
+        return bool(np.hypot(*(self.target - self._midpoint())) < p.amputee_stop_radius and
+                    abs(stagger) <= p.amputee_stop_stagger)
 
     def _recover(self, prop, st, w: float, reset: bool = True) -> None:
         """Capture-point step adjustment: re-aim the swing (or next) step at the DCM's touchdown position.
