@@ -215,10 +215,12 @@ class WalkParams:
     # one (0, 0: off)
     amputee_crab: float = 0.0  # rad
     amputee_crab_gain: float = 0.0
-    # the stop at the foot's landing (None: off): on the approach, a foot landing that leaves the feet's midpoint within
-    # ``amputee_stop_radius`` of the target, the foot no more than ``amputee_stop_stagger`` ahead of or behind the
-    # stump (its frame), ends the walk there: the ZMP goes to the resting point and the stump's closing step is not
-    # taken (its 0.9 s swing and the double support before it)
+    # the stop at the foot's landing (None: off): on the approach, a foot landing that leaves the resting point (the
+    # ZMP's standing place, ``amputee_stump_share`` of the way to the stump, which the CoM and pelvis stand over)
+    # within ``amputee_stop_radius`` of the target, the foot no more than ``amputee_stop_stagger`` ahead of or behind
+    # the stump (its frame), ends the walk there: the ZMP goes to the resting point and the stump's closing step is
+    # not taken (its 0.9 s swing and the double support before it); standing, the walker counts as arrived while
+    # the resting point is within that radius (or the usual one)
     amputee_stop_radius: float | None = None  # m
     amputee_stop_stagger: float = 0.15  # m
 
@@ -412,7 +414,10 @@ class WalkingController:
         if self.target is None:
             return False
         lim = self.p.limits
-        far = np.hypot(*(self.target - self._midpoint())) > max(2 * lim.arrive_distance, 0.1)
+        radius, centre = max(2 * lim.arrive_distance, 0.1), self._midpoint()
+        if self.stump and self.p.amputee_stop_radius is not None:  # an amputee standing where it stopped: its
+            radius, centre = max(radius, self.p.amputee_stop_radius), self._rest_zmp(self.feet)  # CoM's rest
+        far = np.hypot(*(self.target - centre)) > radius
         turn = self.heading is not None and abs(wrap(self.heading - self._mean_yaw())) > 2 * lim.arrive_heading
         return far or turn
 
@@ -434,6 +439,10 @@ class WalkingController:
         e = np.array([np.cos(self._approach_yaw), np.sin(self._approach_yaw)])
         n = np.array([-e[1], e[0]])
         g = self.target - c
+        if p.amputee_stop_radius is not None and self.foot_sides:  # the feet's midpoint where the resting point
+            # (``amputee_stump_share`` of the way from the foot to the stump) comes onto the target
+            toward_foot = 1.0 if self.foot_sides[0] == "left" else -1.0
+            g = g - n * toward_foot * (0.5 - p.amputee_stump_share) * lim.width
         if self._crab:  # the walk goes along m, γ right of the heading: the target's distance along it and across
             m = rot(-self._crab) @ e
             along, across = m @ g, np.array([-m[1], m[0]]) @ g
@@ -639,13 +648,14 @@ class WalkingController:
             self._plan(self.steps[0].side, self.steps[0].t_lift, zmp_now, self.time, quick=self.quick_left)
 
     def _stop_here(self, foot: str) -> bool:
-        """The amputee's stop at the foot's landing (``amputee_stop_radius``): on the approach, the feet's midpoint
-        within the radius of the target and the foot within ``amputee_stop_stagger`` of the stump along its yaw."""
+        """The amputee's stop at the foot's landing (``amputee_stop_radius``): on the approach, the resting point (where
+        the CoM, and the pelvis over it, will stand: :meth:`_rest_zmp`) within the radius of the target and the foot
+        within ``amputee_stop_stagger`` of the stump along its yaw."""
         p = self.p
         if p.amputee_stop_radius is None or self._approach_yaw is None or self.recovering or self.quick_left:
             return False
         stagger = (rot(self.feet[foot][3]).T @ (self.feet[self.stump[0]][:2] - self.feet[foot][:2]))[0]
-        return bool(np.hypot(*(self.target - self._midpoint())) < p.amputee_stop_radius and
+        return bool(np.hypot(*(self.target - self._rest_zmp(self.feet))) < p.amputee_stop_radius and
                     abs(stagger) <= p.amputee_stop_stagger)
 
     def _recover(self, prop, st, w: float, reset: bool = True) -> None:
