@@ -223,6 +223,8 @@ class WalkParams:
     # the resting point is within that radius (or the usual one)
     amputee_stop_radius: float | None = None  # m
     amputee_stop_stagger: float = 0.15  # m
+    amputee_stand_radius: float | None = None  # m, standing, arrived within it (None: ``amputee_stop_radius``): the
+    # approach's closing step, planned within ``amputee_approach_arrive`` of the target, lands a few cm off
 
 
 @dataclass
@@ -415,8 +417,10 @@ class WalkingController:
             return False
         lim = self.p.limits
         radius, centre = max(2 * lim.arrive_distance, 0.1), self._midpoint()
-        if self.stump and self.p.amputee_stop_radius is not None:  # an amputee standing where it stopped: its
-            radius, centre = max(radius, self.p.amputee_stop_radius), self._rest_zmp(self.feet)  # CoM's rest
+        p = self.p
+        if self.stump and p.amputee_stop_radius is not None:  # an amputee standing where it stopped: its CoM's rest
+            stand = p.amputee_stop_radius if p.amputee_stand_radius is None else p.amputee_stand_radius
+            radius, centre = max(radius, stand), self._rest_zmp(self.feet)
         far = np.hypot(*(self.target - centre)) > radius
         turn = self.heading is not None and abs(wrap(self.heading - self._mean_yaw())) > 2 * lim.arrive_heading
         return far or turn
@@ -549,6 +553,11 @@ class WalkingController:
             normals[swing] = n
             stance_side = swing
             t += ss + self._ds_after(swing, fast, ds)
+            if self._rest_near(feet):  # the amputee's stop: the step that brings the resting point near the target
+                arrived_once = True
+                break
+            if arrived and self._stopping():  # (the planner's feet-together test is not the stop's)
+                arrived = False
             if arrived:  # on the amputee's approach the stump's step beside the foot ends the walk (the foot's ankle
                 # stops it; the foot's last landing is the capture's)
                 if arrived_once or (swing in self.stump and self._approach_yaw is not None):
@@ -632,7 +641,7 @@ class WalkingController:
         if self.stump and step.side in self.foot_sides and (self.p.amputee_crab or self.p.amputee_crab_gain):
             self._update_crab()
         self.steps.pop(0)
-        if self.stump and step.side in self.foot_sides and self._stop_here(step.side):
+        if self.stump and step.side in self.foot_sides and self._rest_near(self.feet):
             self.steps = []  # stand on the feet as they are
             zmp_now = gait.sample(self.knots, np.array([self.time]))[0]
             self.knots = gait.zmp_knots(self.time, zmp_now, [], self._rest_zmp(self.feet), self.p.timing.end_time)
@@ -647,15 +656,20 @@ class WalkingController:
             zmp_now = gait.sample(self.knots, np.array([self.time]))[0]
             self._plan(self.steps[0].side, self.steps[0].t_lift, zmp_now, self.time, quick=self.quick_left)
 
-    def _stop_here(self, foot: str) -> bool:
-        """The amputee's stop at the foot's landing (``amputee_stop_radius``): on the approach, the resting point (where
-        the CoM, and the pelvis over it, will stand: :meth:`_rest_zmp`) within the radius of the target and the foot
-        within ``amputee_stop_stagger`` of the stump along its yaw."""
+    def _stopping(self) -> bool:
+        """An amputee's approach whose end is the stop on the resting point (``amputee_stop_radius``)."""
+        return bool(self.stump) and self.p.amputee_stop_radius is not None and self._approach_yaw is not None
+
+    def _rest_near(self, feet) -> bool:
+        """The amputee's stop (``amputee_stop_radius``): on the approach, the resting point of ``feet`` (where the CoM,
+        and the pelvis over it, will stand: :meth:`_rest_zmp`) within the radius of the target and the foot within
+        ``amputee_stop_stagger`` of the stump along its yaw (not while recovering)."""
         p = self.p
-        if p.amputee_stop_radius is None or self._approach_yaw is None or self.recovering or self.quick_left:
+        if not self._stopping() or not self.foot_sides or self.recovering or self.quick_left:
             return False
-        stagger = (rot(self.feet[foot][3]).T @ (self.feet[self.stump[0]][:2] - self.feet[foot][:2]))[0]
-        return bool(np.hypot(*(self.target - self._rest_zmp(self.feet))) < p.amputee_stop_radius and
+        f = feet[self.foot_sides[0]]
+        stagger = (rot(f[3]).T @ (feet[self.stump[0]][:2] - f[:2]))[0]
+        return bool(np.hypot(*(self.target - self._rest_zmp(feet))) < p.amputee_stop_radius and
                     abs(stagger) <= p.amputee_stop_stagger)
 
     def _recover(self, prop, st, w: float, reset: bool = True) -> None:
