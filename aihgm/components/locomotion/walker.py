@@ -146,9 +146,12 @@ class WalkParams:
     # an amputee (a leg whose contact is its stump, a point): the ZMP rests on the stump point in its stance, with
     # this slower timing (a long stance on the foot, whose ankle has the ZMP authority) and shorter steps
     amputee_timing: gait.Timing = field(default_factory=lambda: gait.Timing(
-        ss_time=0.9, ds_time=0.3, start_time=1.0, end_time=0.6, swing_height=0.05))  # (0.8 s or 1.0 s: more falls)
-    amputee_max_forward: float = 0.12  # m (0.13 or more fell more; 0.10 with a 1.2 s foot stance before the
-    # 0.1 s double support onto the foot)
+        ss_time=0.9, ds_time=0.3, start_time=0.6, end_time=0.3, swing_height=0.05))  # (0.8 s or 1.0 s: more falls;
+    # the start 1.0 s and the end 0.6 s before the crab compensation: with it 7/10 and 5/10 of the table's 22 s walks
+    # arrive against 8/10, a 0.4 s start fell 7/10 at ≈ 2.7 s)
+    amputee_max_forward: float = 0.14  # m (0.12 before the crab compensation, with which 0.12 / 0.13 / 0.15 m: 0 /
+    # 6 / 3 of 10 table walks arrive, 0 / 0 / 5 falls; 0.10 with a 1.2 s foot stance before the 0.1 s double support
+    # onto the foot)
     amputee_width: float = 0.34  # m, nominal lateral distance between foot and stump (0.36: 7/10, 0.40: 1/10 of 22 s
     # runs without a fall with the capture; 0.26 fell sooner in the preview-planned gait; 0.32 before the roll gain
     # and the rolling ZMP)
@@ -204,7 +207,8 @@ class WalkParams:
     # ``amputee_approach_lateral``, re-plans at every landing, and the stump's step beside the foot ends the walk (the
     # foot's ankle stops it); the planner's feet-together tolerance there is ``amputee_approach_arrive`` (the capture
     # places the foot: ±6 cm is not reached). Counts: ``paper/robustness/amputee_approach.md`` and ``walk_notes.md``
-    amputee_approach: float | None = 1.0  # m
+    amputee_approach: float | None = 1.3  # m (1.0 before the crab compensation: with it 4/10 arrive; 1.2: 7/10,
+    # 1.5: 5/10, 0.8: 0/10)
     amputee_approach_lateral: float = 0.2  # m
     amputee_approach_arrive: float | None = 0.09  # m (None: ``limits.arrive_distance``)
     amputee_start_stump: bool = True  # every amputee walk starts on the foot, the stump swinging first
@@ -214,7 +218,7 @@ class WalkParams:
     # ``amputee_crab_gain`` toward the angle between the mean yaw and the feet's midpoint's travel since the previous
     # one (0, 0: off)
     amputee_crab: float = 0.0  # rad
-    amputee_crab_gain: float = 0.0
+    amputee_crab_gain: float = 0.3  # (0.2 / 0.4: 17 / 24 of 30 table walks arrive, 3 / 3 falls; 0.3: 24, 1)
     # the stop at the foot's landing (None: off): on the approach, a foot landing that leaves the resting point (the
     # ZMP's standing place, ``amputee_stump_share`` of the way to the stump, which the CoM and pelvis stand over)
     # within ``amputee_stop_radius`` of the target, the foot no more than ``amputee_stop_stagger`` ahead of or behind
