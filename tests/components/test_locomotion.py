@@ -643,3 +643,87 @@ def test_amputee_approach_holds_the_heading_and_aims_on_its_line():
     assert abs(across) > p.amputee_approach_lateral  # so the goal's offset is clipped
     assert n @ (goal - centre) == pytest.approx(np.sign(across) * p.amputee_approach_lateral)
     assert e @ (goal - centre) == pytest.approx(e @ (w.target - centre))
+
+
+def test_amputee_crab_estimate_turns_the_planned_heading_toward_the_foot():
+    """``amputee_crab_gain``: at the foot's landing the crab estimate moves that fraction toward the angle between the
+    mean yaw and the feet's midpoint's travel since the foot's previous landing (clipped to 0 … 0.6 rad toward the
+    stump); far from the target the planner faces the target turned by it about the step's centre, and on the
+    approach it measures the target along and across the walking direction (the held heading turned back by it)."""
+    from aihgm.components.locomotion.footsteps import Foothold, StepLimits
+    from aihgm.tasks.walk import WalkRun
+
+    run = WalkRun(0, ["amputate=right"])
+    w = run.walker
+    run.step()  # the walker initialises on its first tick
+    p, lim = w.p, StepLimits(width=0.34)
+    assert w._crab == 0.0 and p.amputee_crab_gain > 0
+    yaw, gamma = 0.3, 0.4  # facing 0.3 rad, the midpoint travels 0.4 rad right of that (toward the right stump)
+    feet = {s: w.feet[s].copy() for s in ("left", "right")}
+    for s in feet:
+        feet[s][3] = yaw
+    w.feet = {s: f.copy() for s, f in feet.items()}
+    w._update_crab()  # the first landing only records the midpoint
+    assert w._crab == 0.0
+    travel = 0.25 * np.array([np.cos(yaw - gamma), np.sin(yaw - gamma)])
+    for s in w.feet:
+        w.feet[s][:2] += travel
+    w._update_crab()
+    assert w._crab == pytest.approx(p.amputee_crab_gain * gamma)
+    for s in w.feet:  # travel 1 rad right of the yaw (a catch step): the measurement is clipped at 0.6
+        w.feet[s][:2] += 0.25 * np.array([np.cos(yaw - 1.0), np.sin(yaw - 1.0)])
+    crab = w._crab
+    w._update_crab()
+    assert w._crab == pytest.approx(crab + p.amputee_crab_gain * (0.6 - crab))
+    # far: the target turned by the estimate about the centre, so the bearing is γ left of the target's
+    w._crab = gamma
+    mid = w._midpoint()
+    w.set_target(*(mid + [3.0, 0.0]))
+    stance = Foothold("left", *w.feet["left"][:2], 0.0)
+    centre = stance.xy + np.array([0.0, -lim.width / 2])
+    goal = w._goal(stance, lim)[0]
+    assert np.hypot(*(goal - centre)) == pytest.approx(np.hypot(*(w.target - centre)))
+    bearing = lambda q: np.arctan2(*(q - centre)[::-1])  # noqa: E731
+    assert bearing(goal) == pytest.approx(bearing(w.target) + gamma)
+    # the approach: the heading held at the bearing plus γ; the target lies straight along the walking direction m
+    w.set_target(*(mid + [0.8, 0.0]))
+    goal, heading, _ = w._goal(stance, lim)
+    assert heading == pytest.approx(np.arctan2(*(w.target - mid)[::-1]) + gamma)
+    e, n = np.array([np.cos(heading), np.sin(heading)]), np.array([-np.sin(heading), np.cos(heading)])
+    m = np.array([np.cos(heading - gamma), np.sin(heading - gamma)])
+    g = w.target - centre
+    assert e @ (goal - centre) == pytest.approx(m @ g)
+    assert n @ (goal - centre) == pytest.approx(np.clip(np.array([-m[1], m[0]]) @ g, -p.amputee_approach_lateral,
+                                                        p.amputee_approach_lateral))
+
+
+def test_amputee_stop_on_the_resting_point():
+    """``amputee_stop_radius`` (opt-in): on the approach the walk may end when the resting point (``amputee_stump_share``
+    of the way from the foot to the stump) is within the radius of the target and the feet are within
+    ``amputee_stop_stagger`` of side by side; standing, the walker counts as arrived within ``amputee_stand_radius``."""
+    from dataclasses import replace
+
+    from aihgm.components.locomotion import WalkParams
+    from aihgm.tasks.walk import WalkRun
+
+    run = WalkRun(0, ["amputate=right"], params=replace(WalkParams(), amputee_stop_radius=0.13,
+                                                       amputee_stand_radius=0.16))
+    w = run.walker
+    run.step()
+    p = w.p
+    feet = {"left": np.array([1.0, 0.17, 0.0, 0.0]), "right": np.array([1.0, -0.17, 0.0, 0.0])}
+    w.feet = {s: f.copy() for s, f in feet.items()}
+    rest = feet["left"][:2] + p.amputee_stump_share * (feet["right"][:2] - feet["left"][:2])
+    w.set_target(*(rest + [0.12, 0.0]))
+    assert not w._rest_near(feet)  # not on the approach yet
+    w._approach_yaw = 0.0
+    assert w._rest_near(feet)
+    w.set_target(*(rest + [0.14, 0.0]))
+    assert not w._rest_near(feet)  # beyond the stop radius ...
+    assert not w._wants_to_walk()  # ... but within the standing one
+    w.set_target(*(rest + [0.17, 0.0]))
+    assert w._wants_to_walk()
+    staggered = {s: f.copy() for s, f in feet.items()}
+    staggered["right"][0] += p.amputee_stop_stagger + 0.05  # the stump well ahead of the foot
+    w.set_target(*(feet["left"][:2] + p.amputee_stump_share * (staggered["right"][:2] - feet["left"][:2])))
+    assert not w._rest_near(staggered)

@@ -147,11 +147,11 @@ class WalkParams:
     # this slower timing (a long stance on the foot, whose ankle has the ZMP authority) and shorter steps
     amputee_timing: gait.Timing = field(default_factory=lambda: gait.Timing(
         ss_time=0.9, ds_time=0.3, start_time=0.6, end_time=0.3, swing_height=0.05))  # (0.8 s or 1.0 s: more falls;
-    # the start 1.0 s and the end 0.6 s before the crab compensation: with it 7/10 and 5/10 of the table's 22 s walks
-    # arrive against 8/10, a 0.4 s start fell 7/10 at ≈ 2.7 s)
-    amputee_max_forward: float = 0.14  # m (0.12 before the crab compensation, with which 0.12 / 0.13 / 0.15 m: 0 /
-    # 6 / 3 of 10 table walks arrive, 0 / 0 / 5 falls; 0.10 with a 1.2 s foot stance before the 0.1 s double support
-    # onto the foot)
+    # start 1.0 s and end 0.6 s before the crab compensation; with it, start 1.0 s / end 0.6 s 7/10 / 5/10 of the
+    # table's 22 s walks arrive against 8/10, a 0.4 s start fell 7/10 at ≈ 2.7 s: ``walk_notes.md``)
+    amputee_max_forward: float = 0.14  # m (0.12 before the crab compensation; with it 0.12 / 0.13 / 0.15 m 0 / 6 / 3
+    # of 10 table walks arrive, 0 / 0 / 5 falls; 0.10 with a 1.2 s foot stance before the 0.1 s double support onto
+    # the foot)
     amputee_width: float = 0.34  # m, nominal lateral distance between foot and stump (0.36: 7/10, 0.40: 1/10 of 22 s
     # runs without a fall with the capture; 0.26 fell sooner in the preview-planned gait; 0.32 before the roll gain
     # and the rolling ZMP)
@@ -207,8 +207,8 @@ class WalkParams:
     # ``amputee_approach_lateral``, re-plans at every landing, and the stump's step beside the foot ends the walk (the
     # foot's ankle stops it); the planner's feet-together tolerance there is ``amputee_approach_arrive`` (the capture
     # places the foot: ±6 cm is not reached). Counts: ``paper/robustness/amputee_approach.md`` and ``walk_notes.md``
-    amputee_approach: float | None = 1.3  # m (1.0 before the crab compensation: with it 4/10 arrive; 1.2: 7/10,
-    # 1.5: 5/10, 0.8: 0/10)
+    amputee_approach: float | None = 1.3  # m (1.0 before the crab compensation; with it 1.0 m 4/10 arrive, 1.2 m
+    # 7/10, 1.5 m 5/10, 0.8 m 0/10)
     amputee_approach_lateral: float = 0.2  # m
     amputee_approach_arrive: float | None = 0.09  # m (None: ``limits.arrive_distance``)
     amputee_start_stump: bool = True  # every amputee walk starts on the foot, the stump swinging first
@@ -218,13 +218,15 @@ class WalkParams:
     # ``amputee_crab_gain`` toward the angle between the mean yaw and the feet's midpoint's travel since the previous
     # one (0, 0: off)
     amputee_crab: float = 0.0  # rad
-    amputee_crab_gain: float = 0.3  # (0.2 / 0.4: 17 / 24 of 30 table walks arrive, 3 / 3 falls; 0.3: 24, 1)
+    amputee_crab_gain: float = 0.3  # (0: 0/10 table walks arrive; with the stop below, 0.2 / 0.3 / 0.4: 17 / 24 /
+    # 24 of 30 arrive, 3 / 2 / 3 falls; 0.3 without it 24 of 30, 1 fall)
     # the stop at the foot's landing (None: off): on the approach, a foot landing that leaves the resting point (the
     # ZMP's standing place, ``amputee_stump_share`` of the way to the stump, which the CoM and pelvis stand over)
     # within ``amputee_stop_radius`` of the target, the foot no more than ``amputee_stop_stagger`` ahead of or behind
     # the stump (its frame), ends the walk there: the ZMP goes to the resting point and the stump's closing step is
-    # not taken (its 0.9 s swing and the double support before it); standing, the walker counts as arrived while
-    # the resting point is within that radius (or the usual one)
+    # not taken (its 0.9 s swing and the double support before it); the approach aims the resting point at the
+    # target, and standing, the walker counts as arrived while the resting point is within ``amputee_stand_radius``
+    # (0.13 / 0.16 m: 24 of 30 table walks arrive, 2 falls, as many as without it: off)
     amputee_stop_radius: float | None = None  # m
     amputee_stop_stagger: float = 0.15  # m
     amputee_stand_radius: float | None = None  # m, standing, arrived within it (None: ``amputee_stop_radius``): the
@@ -431,9 +433,11 @@ class WalkingController:
 
     # -- planning ------------------------------------------------------------------------------------------------
     def _goal(self, stance: Foothold, lim: StepLimits):
-        """The planner's (target, heading, limits) for a step from ``stance``: the target itself, or on an amputee's
-        approach (``amputee_approach``) its projection on the held heading's line through the centre c the step
-        starts from, p = c + e e·(g − c) + n clip(n·(g − c), ±a), with the heading held and no facing."""
+        """The planner's (target, heading, limits) for a step from ``stance``: the target itself (for an amputee
+        turned by its crab estimate γ, :meth:`_crabbed`), or on an amputee's approach (``amputee_approach``) its
+        projection on the held heading's line through the centre c the step starts from,
+        p = c + e m·(g − c) + n clip(m⊥·(g − c), ±a), m = R(−γ) e the walking direction (e without a crab estimate),
+        with the heading held and no facing."""
         p = self.p
         if not self.stump or p.amputee_approach is None:
             return self.target, self.heading, lim
