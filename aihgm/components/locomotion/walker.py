@@ -147,11 +147,11 @@ class WalkParams:
     # this slower timing (a long stance on the foot, whose ankle has the ZMP authority) and shorter steps
     amputee_timing: gait.Timing = field(default_factory=lambda: gait.Timing(
         ss_time=0.9, ds_time=0.3, start_time=0.6, end_time=0.3, swing_height=0.05))  # (0.8 s or 1.0 s: more falls;
-    # start 1.0 s and end 0.6 s before the crab compensation; with it, start 1.0 s / end 0.6 s 7/10 / 5/10 of the
-    # table's 22 s walks arrive against 8/10, a 0.4 s start fell 7/10 at ≈ 2.7 s: ``walk_notes.md``)
-    amputee_max_forward: float = 0.14  # m (0.12 before the crab compensation; with it 0.12 / 0.13 / 0.15 m 0 / 6 / 3
-    # of 10 table walks arrive, 0 / 0 / 5 falls; 0.10 with a 1.2 s foot stance before the 0.1 s double support onto
-    # the foot)
+    # start 1.0 s and end 0.6 s before the crab compensation; with it (and the opt-in stop), start 1.0 s / end 0.6 s
+    # 7/10 / 5/10 of the table's 22 s walks arrive against 8/10; a 0.4 s start fell 6/10 at ≈ 2.7 s)
+    amputee_max_forward: float = 0.14  # m (0.12 before the crab compensation; with it (and the opt-in stop)
+    # 0.12 / 0.13 / 0.15 m 0 / 6 / 3 of 10 table walks arrive, 0 / 0 / 5 falls; 0.10 with a 1.2 s foot stance
+    # before the 0.1 s double support onto the foot)
     amputee_width: float = 0.34  # m, nominal lateral distance between foot and stump (0.36: 7/10, 0.40: 1/10 of 22 s
     # runs without a fall with the capture; 0.26 fell sooner in the preview-planned gait; 0.32 before the roll gain
     # and the rolling ZMP)
@@ -207,8 +207,8 @@ class WalkParams:
     # ``amputee_approach_lateral``, re-plans at every landing, and the stump's step beside the foot ends the walk (the
     # foot's ankle stops it); the planner's feet-together tolerance there is ``amputee_approach_arrive`` (the capture
     # places the foot: ±6 cm is not reached). Counts: ``paper/robustness/amputee_approach.md`` and ``walk_notes.md``
-    amputee_approach: float | None = 1.3  # m (1.0 before the crab compensation; with it 1.0 m 4/10 arrive, 1.2 m
-    # 7/10, 1.5 m 5/10, 0.8 m 0/10)
+    amputee_approach: float | None = 1.3  # m (1.0 before the crab compensation; with it (and the opt-in stop) 1.0 m
+    # 4/10 arrive, 1.2 m 7/10, 1.5 m 5/10, 0.8 m 0/10)
     amputee_approach_lateral: float = 0.2  # m
     amputee_approach_arrive: float | None = 0.09  # m (None: ``limits.arrive_distance``)
     amputee_start_stump: bool = True  # every amputee walk starts on the foot, the stump swinging first
@@ -335,7 +335,7 @@ class WalkingController:
         self.c = np.zeros(2)
         self._planned_target = None
         self._approach_yaw = None
-        self._crab = 0.0  # the amputee's crab angle estimate (``amputee_crab``), rad, positive: walking right of its yaw
+        self._crab = 0.0  # the amputee's crab angle estimate (``amputee_crab``), rad, positive: walking right of yaw
         self._crab_mid = None  # the feet's midpoint and mean yaw at the foot's last landing
         self.impulse = ImpulseObserver(self.kin.mass, params.period, params.recover_impulse_window,
                                        params.recover_impulse)  # (for ``recover_push_wait``)
@@ -475,8 +475,8 @@ class WalkingController:
 
     def _update_crab(self) -> None:
         """At the foot's landing: γ ← γ + k (wrap(ψ̄ − atan2(Δm)) − γ), Δm the feet's midpoint's travel since the
-        foot's previous landing, ψ̄ the mean yaw over it, clipped to 0 … 0.6 rad toward the stump (``amputee_crab_gain``;
-        travel under 5 cm is not used)."""
+        foot's previous landing, ψ̄ the mean yaw over it, clipped to 0 … 0.6 rad toward the stump
+        (``amputee_crab_gain``; travel under 5 cm is not used)."""
         mid, yaw = self._midpoint(), self._mean_yaw()
         last, self._crab_mid = self._crab_mid, (mid, yaw)
         if last is None or not self.p.amputee_crab_gain:
