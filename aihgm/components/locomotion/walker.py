@@ -162,9 +162,12 @@ class WalkParams:
     # an amputee (a leg whose contact is its stump, a point): the ZMP rests on the stump point in its stance, with
     # this slower timing (a long stance on the foot, whose ankle has the ZMP authority) and shorter steps
     amputee_timing: gait.Timing = field(default_factory=lambda: gait.Timing(
-        ss_time=0.9, ds_time=0.3, start_time=1.0, end_time=0.6, swing_height=0.05))  # (0.8 s or 1.0 s: more falls)
-    amputee_max_forward: float = 0.12  # m (0.13 or more fell more; 0.10 with a 1.2 s foot stance before the
-    # 0.1 s double support onto the foot)
+        ss_time=0.9, ds_time=0.3, start_time=0.6, end_time=0.3, swing_height=0.05))  # (0.8 s or 1.0 s: more falls;
+    # start 1.0 s and end 0.6 s before the crab compensation; with it (and the opt-in stop), start 1.0 s / end 0.6 s
+    # 7/10 / 5/10 of the table's 22 s walks arrive against 8/10; a 0.4 s start fell 6/10 at ≈ 2.7 s)
+    amputee_max_forward: float = 0.14  # m (0.12 before the crab compensation; with it (and the opt-in stop)
+    # 0.12 / 0.13 / 0.15 m 0 / 6 / 3 of 10 table walks arrive, 0 / 0 / 5 falls; 0.10 with a 1.2 s foot stance
+    # before the 0.1 s double support onto the foot)
     amputee_width: float = 0.34  # m, nominal lateral distance between foot and stump (0.36: 7/10, 0.40: 1/10 of 22 s
     # runs without a fall with the capture; 0.26 fell sooner in the preview-planned gait; 0.32 before the roll gain
     # and the rolling ZMP)
@@ -220,10 +223,30 @@ class WalkParams:
     # ``amputee_approach_lateral``, re-plans at every landing, and the stump's step beside the foot ends the walk (the
     # foot's ankle stops it); the planner's feet-together tolerance there is ``amputee_approach_arrive`` (the capture
     # places the foot: ±6 cm is not reached). Counts: ``paper/robustness/amputee_approach.md`` and ``walk_notes.md``
-    amputee_approach: float | None = 1.0  # m
+    amputee_approach: float | None = 1.3  # m (1.0 before the crab compensation; with it (and the opt-in stop) 1.0 m
+    # 4/10 arrive, 1.2 m 7/10, 1.5 m 5/10, 0.8 m 0/10)
     amputee_approach_lateral: float = 0.2  # m
     amputee_approach_arrive: float | None = 0.09  # m (None: ``limits.arrive_distance``)
     amputee_start_stump: bool = True  # every amputee walk starts on the foot, the stump swinging first
+    # crab compensation: the capture lands the foot inward, so the amputee walks at an angle γ to its heading, toward
+    # the stump; the planned heading is the bearing to the target turned by the estimate of γ (the other way), which
+    # starts at ``amputee_crab`` toward the foot's side and, at each of the foot's landings, moves the fraction
+    # ``amputee_crab_gain`` toward the angle between the mean yaw and the feet's midpoint's travel since the previous
+    # one (0, 0: off)
+    amputee_crab: float = 0.0  # rad
+    amputee_crab_gain: float = 0.3  # (0: 0/10 table walks arrive; with the stop below, 0.2 / 0.3 / 0.4: 17 / 24 /
+    # 24 of 30 arrive, 3 / 2 / 3 falls; 0.3 without it 24 of 30, 1 fall)
+    # the stop at the foot's landing (None: off): on the approach, a foot landing that leaves the resting point (the
+    # ZMP's standing place, ``amputee_stump_share`` of the way to the stump, which the CoM and pelvis stand over)
+    # within ``amputee_stop_radius`` of the target, the foot no more than ``amputee_stop_stagger`` ahead of or behind
+    # the stump (its frame), ends the walk there: the ZMP goes to the resting point and the stump's closing step is
+    # not taken (its 0.9 s swing and the double support before it); the approach aims the resting point at the
+    # target, and standing, the walker counts as arrived while the resting point is within ``amputee_stand_radius``
+    # (0.13 / 0.16 m: 24 of 30 table walks arrive, 2 falls, as many as without it: off)
+    amputee_stop_radius: float | None = None  # m
+    amputee_stop_stagger: float = 0.15  # m
+    amputee_stand_radius: float | None = None  # m, standing, arrived within it (None: ``amputee_stop_radius``): the
+    # approach's closing step, planned within ``amputee_approach_arrive`` of the target, lands a few cm off
 
 
 @dataclass
@@ -330,6 +353,8 @@ class WalkingController:
         self.c = np.zeros(2)
         self._planned_target = None
         self._approach_yaw = None
+        self._crab = 0.0  # the amputee's crab angle estimate (``amputee_crab``), rad, positive: walking right of yaw
+        self._crab_mid = None  # the feet's midpoint and mean yaw at the foot's last landing
         self.impulse = ImpulseObserver(self.kin.mass, params.period, params.recover_impulse_window,
                                        params.recover_impulse)  # (for ``recover_push_wait``)
 
@@ -392,6 +417,8 @@ class WalkingController:
             self.q_fixed[self.joints.index(name)] = angle
         self.dcm_error = np.zeros(2)
         self._stump_down = {s for s in self.stump if st.contact.get(s)}
+        if self.stump:  # the crab toward the stump: positive (right of the yaw) for a right stump
+            self._crab = self.p.amputee_crab * (1.0 if self.stump[0] == "right" else -1.0)
         self.initialised = True
 
     def _rest_zmp(self, feet) -> np.ndarray:
@@ -422,31 +449,72 @@ class WalkingController:
         if self.target is None:
             return False
         lim = self.p.limits
-        far = np.hypot(*(self.target - self._midpoint())) > max(2 * lim.arrive_distance, 0.1)
+        radius, centre = max(2 * lim.arrive_distance, 0.1), self._midpoint()
+        p = self.p
+        if self.stump and p.amputee_stop_radius is not None:  # an amputee standing where it stopped: its CoM's rest
+            stand = p.amputee_stop_radius if p.amputee_stand_radius is None else p.amputee_stand_radius
+            radius, centre = max(radius, stand), self._rest_zmp(self.feet)
+        far = np.hypot(*(self.target - centre)) > radius
         turn = self.heading is not None and abs(wrap(self.heading - self._mean_yaw())) > 2 * lim.arrive_heading
         return far or turn
 
     # -- planning ------------------------------------------------------------------------------------------------
     def _goal(self, stance: Foothold, lim: StepLimits):
-        """The planner's (target, heading, limits) for a step from ``stance``: the target itself, or on an amputee's
-        approach (``amputee_approach``) its projection on the held heading's line through the centre c the step
-        starts from, p = c + e e·(g − c) + n clip(n·(g − c), ±a), with the heading held and no facing."""
+        """The planner's (target, heading, limits) for a step from ``stance``: the target itself (for an amputee
+        turned by its crab estimate γ, :meth:`_crabbed`), or on an amputee's approach (``amputee_approach``) its
+        projection on the held heading's line through the centre c the step starts from,
+        p = c + e m·(g − c) + n clip(m⊥·(g − c), ±a), m = R(−γ) e the walking direction (e without a crab estimate),
+        with the heading held and no facing."""
         p = self.p
         if not self.stump or p.amputee_approach is None:
             return self.target, self.heading, lim
         if self._approach_yaw is None:
             d = self.target - self._midpoint()
-            if np.hypot(*d) > p.amputee_approach:
-                return self.target, self.heading, lim
-            self._approach_yaw = float(np.arctan2(d[1], d[0])) if self.heading is None else self.heading
+            if np.hypot(*d) > p.amputee_approach:  # the bearing turned by the crab: the target turned about the centre
+                return self._crabbed(stance, lim), self.heading, lim
+            self._approach_yaw = float(np.arctan2(d[1], d[0])) + self._crab if self.heading is None else self.heading
         sgn = 1.0 if stance.side == "right" else -1.0  # the centre lies toward the swing side
         c = stance.xy + rot(stance.yaw) @ np.array([0.0, sgn * lim.width / 2])
         e = np.array([np.cos(self._approach_yaw), np.sin(self._approach_yaw)])
         n = np.array([-e[1], e[0]])
         g = self.target - c
-        goal = c + e * (e @ g) + n * np.clip(n @ g, -p.amputee_approach_lateral, p.amputee_approach_lateral)
+        if p.amputee_stop_radius is not None and self.foot_sides:  # the feet's midpoint where the resting point
+            # (``amputee_stump_share`` of the way from the foot to the stump) comes onto the target
+            toward_foot = 1.0 if self.foot_sides[0] == "left" else -1.0
+            g = g - n * toward_foot * (0.5 - p.amputee_stump_share) * lim.width
+        if self._crab:  # the walk goes along m, γ right of the heading: the target's distance along it and across
+            m = rot(-self._crab) @ e
+            along, across = m @ g, np.array([-m[1], m[0]]) @ g
+        else:
+            along, across = e @ g, n @ g
+        goal = c + e * along + n * np.clip(across, -p.amputee_approach_lateral, p.amputee_approach_lateral)
         arrive = lim.arrive_distance if p.amputee_approach_arrive is None else p.amputee_approach_arrive
         return goal, self._approach_yaw, replace(lim, face_distance=np.inf, arrive_distance=arrive)
+
+    def _crabbed(self, stance: Foothold, lim: StepLimits) -> np.ndarray:
+        """The target turned by the crab estimate γ about the centre c the step starts from, c + R(γ) (g − c): facing
+        it, the walk's direction (γ right of the heading) points at the target (``amputee_crab``)."""
+        if not self._crab:
+            return self.target
+        sgn = 1.0 if stance.side == "right" else -1.0
+        c = stance.xy + rot(stance.yaw) @ np.array([0.0, sgn * lim.width / 2])
+        return c + rot(self._crab) @ (self.target - c)
+
+    def _update_crab(self) -> None:
+        """At the foot's landing: γ ← γ + k (wrap(ψ̄ − atan2(Δm)) − γ), Δm the feet's midpoint's travel since the
+        foot's previous landing, ψ̄ the mean yaw over it, clipped to 0 … 0.6 rad toward the stump
+        (``amputee_crab_gain``; travel under 5 cm is not used)."""
+        mid, yaw = self._midpoint(), self._mean_yaw()
+        last, self._crab_mid = self._crab_mid, (mid, yaw)
+        if last is None or not self.p.amputee_crab_gain:
+            return
+        d = mid - last[0]
+        if np.hypot(*d) < 0.05:
+            return
+        mean_yaw = last[1] + wrap(yaw - last[1]) / 2
+        sgn = 1.0 if self.stump[0] == "right" else -1.0  # toward the stump: 0 … 0.6 rad (a catch step's travel says
+        gamma = sgn * np.clip(sgn * wrap(mean_yaw - float(np.arctan2(d[1], d[0]))), 0.0, 0.6)  # nothing of the crab)
+        self._crab += self.p.amputee_crab_gain * (gamma - self._crab)
 
     def _stance_zmp(self, feet, stance_side) -> np.ndarray:
         p = self.p
@@ -520,6 +588,11 @@ class WalkingController:
             normals[swing] = n
             stance_side = swing
             t += ss + self._ds_after(swing, fast, ds)
+            if self._rest_near(feet):  # the amputee's stop: the step that brings the resting point near the target
+                arrived_once = True
+                break
+            if arrived and self._stopping():  # (the planner's feet-together test is not the stop's)
+                arrived = False
             if arrived:  # on the amputee's approach the stump's step beside the foot ends the walk (the foot's ankle
                 # stops it; the foot's last landing is the capture's)
                 if arrived_once or (swing in self.stump and self._approach_yaw is not None):
@@ -600,7 +673,15 @@ class WalkingController:
             R = self._ground_frame(step.side).T @ tilt_matrix(step.normal_end) @ yaw_matrix(self.feet[step.side][3])
             self.sole_tilt[step.side] = pin.rpy.matrixToRpy(R)[:2]
         self.steps_taken += 1
+        if self.stump and step.side in self.foot_sides and (self.p.amputee_crab or self.p.amputee_crab_gain):
+            self._update_crab()
         self.steps.pop(0)
+        if self.stump and step.side in self.foot_sides and self._rest_near(self.feet):
+            self.steps = []  # stand on the feet as they are
+            zmp_now = gait.sample(self.knots, np.array([self.time]))[0]
+            self.knots = gait.zmp_knots(self.time, zmp_now, [], self._rest_zmp(self.feet), self.p.timing.end_time)
+            self.final_planned = True
+            return
         self.quick_left = max(0, self.quick_left - 1)
         if not self.steps or not replan:
             return
@@ -609,6 +690,22 @@ class WalkingController:
         if not self.final_planned or self._target_moved() or self.quick_left or approach:
             zmp_now = gait.sample(self.knots, np.array([self.time]))[0]
             self._plan(self.steps[0].side, self.steps[0].t_lift, zmp_now, self.time, quick=self.quick_left)
+
+    def _stopping(self) -> bool:
+        """An amputee's approach whose end is the stop on the resting point (``amputee_stop_radius``)."""
+        return bool(self.stump) and self.p.amputee_stop_radius is not None and self._approach_yaw is not None
+
+    def _rest_near(self, feet) -> bool:
+        """The amputee's stop (``amputee_stop_radius``): on the approach, the resting point of ``feet`` (where the CoM,
+        and the pelvis over it, will stand: :meth:`_rest_zmp`) within the radius of the target and the foot within
+        ``amputee_stop_stagger`` of the stump along its yaw (not while recovering)."""
+        p = self.p
+        if not self._stopping() or not self.foot_sides or self.recovering or self.quick_left:
+            return False
+        f = feet[self.foot_sides[0]]
+        stagger = (rot(f[3]).T @ (feet[self.stump[0]][:2] - f[:2]))[0]
+        return bool(np.hypot(*(self.target - self._rest_zmp(feet))) < p.amputee_stop_radius and
+                    abs(stagger) <= p.amputee_stop_stagger)
 
     def _recover(self, prop, st, w: float, reset: bool = True) -> None:
         """Capture-point step adjustment: re-aim the swing (or next) step at the DCM's touchdown position.
