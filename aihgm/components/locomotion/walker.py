@@ -242,10 +242,12 @@ class WalkParams:
     # the stump (its frame), ends the walk there: the ZMP goes to the resting point and the stump's closing step is
     # not taken (its 0.9 s swing and the double support before it); the approach aims the resting point at the
     # target, and standing, the walker counts as arrived while the resting point is within ``amputee_stand_radius``
-    # (0.13 / 0.16 m: 24 of 30 table walks arrive, 2 falls, as many as without it: off)
-    amputee_stop_radius: float | None = None  # m
+    # (kinematic velocity: 0.13 / 0.16 m 24 of 30 table walks arrive, 2 falls, as without it; with ``imu_fusion``
+    # seeds 0–9 / 10–29 10/10 / 20/20, 0 falls, against 7/10 / 17/20 without the stop: it no longer steps in place
+    # with the feet's midpoint 0.12–0.16 m short and the pelvis resting 0.1 m behind it)
+    amputee_stop_radius: float | None = 0.13  # m
     amputee_stop_stagger: float = 0.15  # m
-    amputee_stand_radius: float | None = None  # m, standing, arrived within it (None: ``amputee_stop_radius``): the
+    amputee_stand_radius: float | None = 0.16  # m, standing, arrived within it (None: ``amputee_stop_radius``): the
     # approach's closing step, planned within ``amputee_approach_arrive`` of the target, lands a few cm off
 
 
