@@ -704,7 +704,12 @@ def test_amputee_crab_estimate_turns_the_planned_heading_toward_the_foot():
     from aihgm.components.locomotion.footsteps import Foothold, StepLimits
     from aihgm.tasks.walk import WalkRun
 
-    run = WalkRun(0, ["amputate=right"])
+    from dataclasses import replace
+
+    from aihgm.components.locomotion import WalkParams
+
+    # (the approach's line about the feet's midpoint: without the stop, which aims the resting point instead)
+    run = WalkRun(0, ["amputate=right"], params=replace(WalkParams(), amputee_stop_radius=None))
     w = run.walker
     run.step()  # the walker initialises on its first tick
     p, lim = w.p, StepLimits(width=0.34)
@@ -749,7 +754,7 @@ def test_amputee_crab_estimate_turns_the_planned_heading_toward_the_foot():
 
 
 def test_amputee_stop_on_the_resting_point():
-    """``amputee_stop_radius`` (opt-in): on the approach the walk may end when the resting point (``amputee_stump_share``
+    """``amputee_stop_radius``: on the approach the walk may end when the resting point (``amputee_stump_share``
     of the way from the foot to the stump) is within the radius of the target and the feet are within
     ``amputee_stop_stagger`` of side by side; standing, the walker counts as arrived within ``amputee_stand_radius``."""
     from dataclasses import replace
