@@ -56,6 +56,8 @@ class Simulator:
         self._sensor = {self.model.sensor(i).name: slice(self.model.sensor_adr[i], self.model.sensor_adr[i] + self.model.sensor_dim[i])
                         for i in range(self.model.nsensor)}
         self.sides = tuple(s for s in ("left", "right") if f"{s}_foot_ft:force" in self._sensor)
+        self._imu_accelerometer = self._sensor["pelvis_imu:accelerometer"]
+        self._imu_orientation = self._sensor["pelvis_imu:orientation"]
         self.reset(pose)
 
     # -- set-up -------------------------------------------------------------------------------------------------
@@ -102,6 +104,12 @@ class Simulator:
             return self.data.sensordata[self._sensor[name]].copy()
         except KeyError:
             raise KeyError(f"no sensor {name!r}; known: {', '.join(self._sensor)}") from None
+
+    def sense_pelvis_imu(self) -> tuple[np.ndarray, np.ndarray]:
+        """The pelvis IMU's accelerometer (proper acceleration, IMU frame) and orientation (w, x, y, z): what the
+        500 Hz loop hands the estimator between the walker's ticks (copies, by cached slices)."""
+        d = self.data.sensordata
+        return d[self._imu_accelerometer].copy(), d[self._imu_orientation].copy()
 
     def sense_joints(self) -> tuple[np.ndarray, np.ndarray]:
         """Joint encoders and velocity sensors, each with its white noise: what the 500 Hz joint level reads."""

@@ -101,8 +101,7 @@ class WalkRun:
         else:  # between ticks the joint loop reads only the encoders (the same noise draws as ``sense``)
             q, dq = sim.sense_joints()
             if self.walker.fuses_imu:  # ... and the estimator integrates the pelvis IMU's accelerometer
-                self.walker.imu_sample(sim.sensor("pelvis_imu:accelerometer"), sim.sensor("pelvis_imu:orientation"),
-                                       sim.dt)
+                self.walker.imu_sample(*sim.sense_pelvis_imu(), sim.dt)
         elapsed = (k % self.ticks + 1) * sim.dt
         sim.step(self.cmd.torque(q, dq, elapsed, sim.effort))
         self.k += 1

@@ -30,7 +30,6 @@ from aihgm.body.valkyrie_table import PELVIS_IMU
 from aihgm.components.locomotion.leg_ik import SIDES, STUMP_RADIUS, RobotKinematics, plane_height, quat_wxyz_to_matrix
 
 
-GRAVITY_VECTOR = np.array([0.0, 0.0, -9.81])
 IMU_OFFSET = np.array(PELVIS_IMU)  # the pelvis IMU's site in the pelvis frame
 
 
@@ -140,9 +139,18 @@ class BaseEstimator:
         return self.update(prop)
 
     def imu_sample(self, accelerometer, orientation, dt: float) -> None:
-        """One accelerometer sample between updates (proper acceleration in the IMU frame, the IMU's orientation
-        quaternion w, x, y, z), covering ``dt``: Δv += (R a + g) dt for the velocity fusion."""
-        self._dv += (quat_wxyz_to_matrix(orientation) @ np.asarray(accelerometer, float) + GRAVITY_VECTOR) * dt
+        """One accelerometer sample between updates (proper acceleration a in the IMU frame, the IMU's orientation
+        quaternion w, x, y, z), covering ``dt``: Δv += (R a + g) dt for the velocity fusion.
+
+        Called at the joint loop's 500 Hz, so R a is the quaternion rotation a + w t + u × t, t = 2 u × a (u the
+        quaternion's vector part), in plain floats (no 3×3 matrix)."""
+        w, x, y, z = (float(c) for c in orientation)
+        ax, ay, az = (float(c) for c in accelerometer)
+        tx, ty, tz = 2.0 * (y * az - z * ay), 2.0 * (z * ax - x * az), 2.0 * (x * ay - y * ax)
+        dv = self._dv
+        dv[0] += (ax + w * tx + y * tz - z * ty) * dt
+        dv[1] += (ay + w * ty + z * tx - x * tz) * dt
+        dv[2] += (az + w * tz + x * ty - y * tx - 9.81) * dt
         self._dt += dt
 
     def _snap_to_ground(self, side: str) -> None:

@@ -277,6 +277,8 @@ class JointCommand:
 
 def tilt_matrix(normal) -> np.ndarray:
     """The smallest rotation taking the vertical ẑ to ``normal`` (the sole on a plane, before its yaw)."""
+    if normal[0] == 0.0 and normal[1] == 0.0:  # level (the usual case: skip the cross product's cost)
+        return np.eye(3)
     n = np.asarray(normal, float) / np.linalg.norm(normal)
     axis = np.cross([0.0, 0.0, 1.0], n)
     s = np.linalg.norm(axis)
