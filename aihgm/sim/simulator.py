@@ -141,9 +141,9 @@ class Simulator:
         torque = np.asarray(torque, dtype=float)
         if torque.shape != (len(self.joints),):
             raise ValueError(f"torque must have shape ({len(self.joints)},) for joints {self.joints}, got {torque.shape}")
-        if not np.all(np.isfinite(torque)):
+        if not np.isfinite(torque).all():
             raise ValueError("torque contains NaN or inf")
-        torque = np.clip(torque, -self.effort, self.effort)
+        torque = np.minimum(np.maximum(torque, -self.effort), self.effort)  # (np.clip's wrapper costs more at 500 Hz)
         speed = self.data.qvel[self._qvel]
         torque[(np.abs(speed) >= self.velocity_limit) & (torque * speed > 0)] = 0.0
         self.data.ctrl[self._actuator] = torque

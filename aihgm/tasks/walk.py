@@ -80,7 +80,8 @@ class WalkRun:
                                         arm_setpoints=arm_setpoints, payload_kg=self.payload_kg)
         self.hands = {side: np.asarray(p, float) for side, p in (hands or {}).items() if p is not None}
         self.reacher = ArmReacher(dt=self.walker.p.period) if self.hands else None
-        self.ticks = int(round(self.walker.p.period / self.sim.dt))
+        self.dt = self.sim.dt  # s, one physics step
+        self.ticks = int(round(self.walker.p.period / self.dt))
         self.trace: list[tuple] = []
         self._hip = [self.sim.joints.index(n) for n in ("leftHipPitch", "rightHipPitch")]
         self.cmd = None
@@ -101,8 +102,8 @@ class WalkRun:
         else:  # between ticks the joint loop reads only the encoders (the same noise draws as ``sense``)
             q, dq = sim.sense_joints()
             if self.walker.fuses_imu:  # ... and the estimator integrates the pelvis IMU's accelerometer
-                self.walker.imu_sample(*sim.sense_pelvis_imu(), sim.dt)
-        elapsed = (k % self.ticks + 1) * sim.dt
+                self.walker.imu_sample(*sim.sense_pelvis_imu(), self.dt)
+        elapsed = (k % self.ticks + 1) * self.dt
         sim.step(self.cmd.torque(q, dq, elapsed, sim.effort))
         self.k += 1
 

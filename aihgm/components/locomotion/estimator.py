@@ -144,8 +144,8 @@ class BaseEstimator:
 
         Called at the joint loop's 500 Hz, so R a is the quaternion rotation a + w t + u × t, t = 2 u × a (u the
         quaternion's vector part), in plain floats (no 3×3 matrix)."""
-        w, x, y, z = (float(c) for c in orientation)
-        ax, ay, az = (float(c) for c in accelerometer)
+        w, x, y, z = np.asarray(orientation, float).tolist()
+        ax, ay, az = np.asarray(accelerometer, float).tolist()
         tx, ty, tz = 2.0 * (y * az - z * ay), 2.0 * (z * ax - x * az), 2.0 * (x * ay - y * ax)
         dv = self._dv
         dv[0] += (ax + w * tx + y * tz - z * ty) * dt

@@ -272,7 +272,8 @@ class JointCommand:
         ``elapsed`` is the time since the tick (the first physics step after it has elapsed = dt).
         """
         q_d = self.q - self.dq * max(self.period - elapsed, 0.0)
-        return np.clip(self.kp * (q_d - q_hat) + self.kd * (self.dq - dq_hat) + self.tau, -effort, effort)
+        tau = self.kp * (q_d - q_hat) + self.kd * (self.dq - dq_hat) + self.tau
+        return np.minimum(np.maximum(tau, -effort), effort)  # clipped (np.clip's wrapper costs more at 500 Hz)
 
 
 def tilt_matrix(normal) -> np.ndarray:
