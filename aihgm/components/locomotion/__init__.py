@@ -7,7 +7,8 @@ from aihgm.components.locomotion.com_plan import capture_footstep, dcm, dcm_offs
 from aihgm.components.locomotion.estimator import BaseEstimator, BaseState
 from aihgm.components.locomotion.footsteps import Foothold, StepLimits, next_footstep, plan_footsteps
 from aihgm.components.locomotion.leg_ik import LegIK, RobotKinematics
-from aihgm.components.locomotion.walker import JointCommand, WalkingController, WalkParams
+from aihgm.components.locomotion.params import WalkParams
+from aihgm.components.locomotion.walker import JointCommand, WalkingController
 
 __all__ = ["BaseEstimator", "BaseState", "Foothold", "JointCommand", "LegIK", "RobotKinematics", "StepLimits",
            "WalkParams", "WalkingController", "capture_footstep", "dcm", "dcm_offset", "lipm_step",

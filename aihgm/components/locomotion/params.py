@@ -1,0 +1,225 @@
+"""The walking controller's parameters (:class:`WalkParams`): timing, step limits, feedback gains, push recovery,
+the base estimate's fusion, sole admittance and the amputee's gait, each with the measurement that chose its default
+(``paper/robustness/walk_notes.md`` has the rest)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from aihgm.components.locomotion import gait
+from aihgm.components.locomotion.footsteps import StepLimits
+
+
+@dataclass(frozen=True)
+class WalkParams:
+    period: float = 0.04  # s, the stability level's tick
+    preview_dt: float = 0.01  # s, the preview controller's sample
+    preview_time: float = 1.6  # s
+    timing: gait.Timing = field(default_factory=lambda: gait.Timing(end_time=0.1))  # (end 0.2: random 0.279 m/s)
+    # turning 0.5 rad out / 0.3 in per step; the target is faced while farther than 0.4 m (side-stepping from 0.7 m
+    # took up to 4 s at 0.06 m per step)
+    limits: StepLimits = field(default_factory=lambda: StepLimits(max_forward=0.30, max_turn_out=0.50, max_turn_in=0.30,
+                                                                  face_distance=0.4))
+    pelvis_drop: float = 0.0  # m below the initial standing height
+    pelvis_drop_time: float = 0.0  # s over which the pelvis is lowered to it from the start (0: at once)
+    gravity_ff: bool = True
+    dcm_gain: float = 0.5  # commanded CoM shift per m of DCM error (estimate − reference)
+    dcm_feedback_max: float = 0.03  # m, the DCM feedback's shift of the commanded CoM is clipped here
+    # capture-point step adjustment (push recovery): when the DCM error exceeds ``recover_threshold`` the CoM
+    # reference restarts from the estimate, the swing (or next) step is re-aimed at where the DCM will be at its
+    # touchdown (less the nominal offset), landing no later than ``recover_swing_left`` from now, and the steps
+    # after it are re-planned with the shorter ``recover_ss_time``
+    recover: bool = True
+    recover_threshold: float = 0.075  # m, on the low-passed DCM error (normal walking stays below 0.055)
+    recover_threshold_lateral: float | None = None  # m, the threshold across the walking direction (None: the same)
+    recover_filter: float = 0.4  # the DCM error's low-pass weight per tick
+    recover_swing_left: float = 0.25  # s (0.30: push from behind 3/10, 0.25 with 0.55 m reach: 6/10)
+    recover_ss_time: float = 0.60  # s
+    recover_ds_time: float = 0.15  # s
+    recover_steps: int = 2  # steps after the re-aimed one that keep the short timing
+    recover_blank: int = 1  # ticks after a foot's contact onset in which no step adjustment fires: the landing impact
+    # makes the kinematic CoM velocity spike (1.16 m/s estimated for 0.6 true), faking a push (0: off; with
+    # ``imu_fusion`` 0 gives every group's counts as 1, push back 0.369 against 0.371 m/s)
+    recover_again_time: float | None = 0.25  # s: a re-aimed step is re-aimed again only while at least this long
+    # remains to its landing (a second re-aim late in a fast swing asks more than the leg can do; None: any time)
+    recover_max_turn: tuple | None = (0.40, 0.20)  # rad (out, in): those steps turn no more (None: as ``limits``)
+    # external-impulse observer: the horizontal momentum change less the measured ground reaction's impulse over the
+    # last ``recover_impulse_window`` s, J = m (ċ(t) − ċ(t − W)) − ∫ Σ_feet R_sole f_sole dt (trapezoid over the ticks),
+    # is what pushed the robot from outside (walking: ≤ 41 N·s at 0.30 m steps, p99 19; a 66.7 N·s push reads 70–110).
+    # While the observed impulse (above ``recover_impulse``) still grows, first seen at most ``recover_push_wait`` s
+    # ago, the catch step waits: aimed mid-push it falls short of where the whole push takes the DCM (0: off, and the
+    # observer with it)
+    recover_push_wait: float = 0.08  # s (push sweep from behind 23 → 32/54, front 40 → 39/54)
+    recover_impulse: float = 45.0  # N·s
+    recover_impulse_window: float = 0.2  # s
+    # the catch's DCM prediction ξ_T = u + (ξ − u) e^{ωT} about u moved this fraction of the way from the planned stance
+    # ZMP to the stance sole's measured CoP (F/T, clipped to the sole): pushed, the stiff ankle holds the CoP at the
+    # toe (or heel), so the DCM diverges about it, slower than about the sole centre (0: the planned ZMP)
+    recover_cop_weight: float = 0.5
+    # the catch's DCM gives back the CoM velocity that the centroidal angular momentum borrows (a fast swing leg):
+    # ξ = c + (ċ + (L_y, −L_x) / (m h)) / ω, as the amputee's capture (``amputee_capture_momentum``)
+    recover_momentum: bool = True
+    recover_share: float = 0.9  # the catch foothold moves this share of the way from the planned one to ξ_T − b
+    reach_forward: float = 0.55  # m, reachable foothold relative to the stance foot (its frame)
+    reach_backward: float = 0.40
+    reach_width_min: float = 0.17  # no leg crossing
+    reach_width_max: float = 0.45
+    ik_iterations: int = 2
+    # base velocity: the pelvis IMU's accelerometer (integrated at the joint loop's rate: the loop calls
+    # :meth:`imu_sample` between ticks, else the tick's one sample stands for the whole tick) fused with the legs'
+    # kinematic velocity in a Kalman filter (:class:`.estimator.VelocityFusion`; False: kinematic only): q the
+    # integrated acceleration's noise (m/s/√s), r the kinematic velocity's (m/s), ``imu_r_touchdown`` its noise for
+    # ``imu_touchdown_ticks`` after a foot's contact onset, innovations beyond ``imu_gate`` σ dropped; each loaded
+    # foot's kinematic velocity is a measurement, and with no loaded foot anchored the pelvis moves with the fused
+    # velocity (a long catch step's feet both bouncing off the ground froze it: 0.15 m of DCM error at 0.9 m/s).
+    # Its CoM velocity error 3–7 cm/s RMS → 0.8–2.2 cm/s, a landing's spike 0.39–0.57 m/s → 0.04–0.13 (offline,
+    # table trials); push front / back, glass, obstacles faster or more often caught (``walk_notes.md``)
+    imu_fusion: bool = True
+    imu_q: float = 0.05  # (0.1: offline RMS errors ≈ 1.3× larger)
+    imu_r: float = 0.1
+    imu_r_touchdown: float = 0.3
+    imu_gate: float = 3.0
+    imu_touchdown_ticks: int = 2
+    zmp_inward: float = 0.03  # m, single-support ZMP reference shifted from the sole centre toward the other foot
+    zmp_forward: float = 0.0  # m, ... and forward
+    leg_damping: tuple = (("HipYaw", 40.0), ("HipRoll", 150.0), ("HipPitch", 150.0), ("KneePitch", 70.0))  # N·m·s/rad
+    early_touchdown: bool = True  # a swing foot's F/T contact late in the swing ends the step at once
+    early_touchdown_phase: float = 0.9  # of the swing, from which a contact counts as the landing
+    # a step turning in place (the foot moving less than ``short_step_travel``, turning more than ``short_step_turn``)
+    # has no momentum to catch: its single support is ``short_step_ss_time`` (None: the nominal one; 0.5 s fell)
+    short_step_ss_time: float | None = 0.55  # s
+    short_step_travel: float = 0.25  # m
+    # a step that travels farther but turns more than ``short_step_turn`` has at most this single support (None: the
+    # nominal one; straight steps, and so the straight walks pushed, keep theirs)
+    turn_step_ss_time: float | None = 0.65  # s (random 0.282 → 0.286 m/s; 0.60: 19/20)
+    # the stop: a closing step (the one after the step that arrives) that would move its foot less than
+    # ``final_skip_travel`` and turn it less than ``final_skip_turn`` is not taken; the robot stands on the feet as
+    # they are (0: always taken; its full single support is ≈ 0.8 s of a trial)
+    final_skip_travel: float = 0.22  # m (random 0.267 → 0.279 m/s; 0.26: 19/20)
+    final_skip_turn: float = 0.1  # rad
+    short_step_turn: float = 0.15  # rad
+    # an early landing moves the rest of the timeline earlier, only for a step moving the foot at least this far
+    # (a step turning in place keeps its timeline: shifting it each step grew a lateral CoM sway into falls)
+    early_touchdown_shift_min_travel: float = 0.25  # m
+    slope_max_forward: float | None = 0.15  # m, the step length limit from a stance sole on a planned slope, tilted
+    # beyond ``sole_admittance_deadband`` (None: as on level ground; 0.30 m steps: incline 7/20, 0.12 or 0.20 fell more)
+    # sole admittance (foot damping after Kajita et al. 2010, :meth:`_sole_admittance`): a loaded sole's commanded
+    # tilt δ turns at δ̇ = F_z (p − clip(p, p_d ± band)) / D toward the measured moment (p, p_d: measured and planned
+    # CoP, D = ``sole_admittance`` N·m·s/rad; 0: off), only growing, and never beyond the sole's measured tilt (level
+    # inside ``sole_admittance_deadband``), so a toe landing on a ramp conforms while a heel strike or a toe-off on
+    # level ground turns nothing; resting flat (CoP ``sole_follow_margin`` inside its edges) it moves toward its
+    # measured tilt by ``sole_follow`` per tick (a foot straddling the ramp's foot, toe on the ramp); unloaded, the
+    # tilt decays by ``sole_admittance_release`` per tick (measured counts: ``walk_notes.md``)
+    sole_admittance: float = 30.0
+    sole_admittance_band: float = 0.02  # m
+    sole_admittance_deadband: float = 0.025  # rad (a stance sole on level ground reads 0.5–1°)
+    sole_admittance_max: float = 0.15  # rad, per axis
+    sole_admittance_load: float = 150.0  # N, below it the foot is unloaded
+    sole_admittance_release: float = 0.8
+    sole_follow: float = 0.8
+    sole_follow_margin: float = 0.03  # m
+    # the planner takes a stance sole's commanded attitude as its ground plane: the next foothold's height and
+    # attitude, followed by the swing until its descent; the landed sole starts at the attitude it swung to (off: 0/20)
+    sole_admittance_plan: bool = True
+    sole_plan_height_tolerance: float = 0.02  # m, a swing's foothold height off the stance plane by more is re-planned
+    # (1 cm: the odometry drift of long walks on level ground re-planned some swings, random targets 0.263 m/s)
+    swing_block_force: float = 400.0  # N, horizontal F/T on a swinging foot taken as a blocked swing (0: off;
+    # normal swings read up to ~190 N, a shin or toe shoving a 5 kg box 300–500 N)
+    swing_block_land_time: float = 0.3  # s, a blocked swing lands this soon, where it is
+    swing_inertia_ff: float = 1.0  # swing leg feedforward M_leg q̈_d for the planned sole acceleration (0: off)
+    swing_from_estimate: bool = True  # swing leg IK from the estimated pelvis pose
+    measured_feet: bool = True  # re-anchor the footholds on the estimator's feet at each touchdown
+    # an amputee (a leg whose contact is its stump, a point): the ZMP rests on the stump point in its stance, with
+    # this slower timing (a long stance on the foot, whose ankle has the ZMP authority) and shorter steps
+    amputee_timing: gait.Timing = field(default_factory=lambda: gait.Timing(
+        ss_time=0.9, ds_time=0.3, start_time=0.6, end_time=0.3, swing_height=0.05))  # (0.8 s or 1.0 s: more falls;
+    # start 1.0 s and end 0.6 s before the crab compensation; with it (and the opt-in stop), start 1.0 s / end 0.6 s
+    # 7/10 / 5/10 of the table's 22 s walks arrive against 8/10; a 0.4 s start fell 6/10 at ≈ 2.7 s)
+    amputee_max_forward: float = 0.14  # m (0.12 before the crab compensation; with it (and the opt-in stop)
+    # 0.12 / 0.13 / 0.15 m 0 / 6 / 3 of 10 table walks arrive, 0 / 0 / 5 falls; 0.10 with a 1.2 s foot stance
+    # before the 0.1 s double support onto the foot)
+    amputee_width: float = 0.34  # m, nominal lateral distance between foot and stump (0.36: 7/10, 0.40: 1/10 of 22 s
+    # runs without a fall with the capture; 0.26 fell sooner in the preview-planned gait; 0.32 before the roll gain
+    # and the rolling ZMP)
+    amputee_reach_width_min: float = 0.17  # m, a re-aimed step keeps at least this width
+    # in the foot's single support the planned ZMP rolls from ``amputee_zmp_roll`` behind to as far ahead of a point
+    # ``amputee_zmp_roll_centre`` ahead of the sole centre (toward the toe), so the CoM keeps moving over the long
+    # stance instead of stopping on the foot (0, 0: held at the centre; 0.03 or more either way fell sooner)
+    amputee_zmp_roll: float = 0.01  # m
+    amputee_zmp_roll_centre: float = 0.01  # m
+    amputee_roll_gain: float = 0.4  # the commanded pelvis rolls against the IMU's measured roll by this fraction of
+    # it (the yielding hips let the pelvis roll 2-8 deg, the CoM going with it; 0: upright; also countering the
+    # pitch fell sooner: 0.5 4/10, 1.0 0/10 of 22 s runs without a fall)
+    amputee_stump_ss_time: float = 0.35  # s, single support on the stump (the foot swinging)
+    # the double support after the foot's landing (None: the timing's): the ZMP reaches the foot, whose ankle then
+    # governs the DCM, soon after the capture step lands, and the stump lifts sooner (with the 0.9 s foot stance and
+    # 0.12 m steps 1 of 30 22 s runs fell, covering 3.2 m, against 10 of 30 and 1.7 m before; 0.05 or 0.12 s fell more)
+    amputee_foot_ds_time: float | None = 0.1  # s
+    amputee_stump_share: float = 0.2  # standing, the ZMP this far from the foot toward the stump
+    # the step adjustment of the stump's swings (and, without ``amputee_capture``, of all steps) fires at this
+    # low-passed DCM error (instead of ``recover_threshold``), its steps with ``amputee_recover_ss_time``
+    # (0.025 m sagittal re-aimed nearly every step, with the symmetric gait's DCM offset, and fell within 8 s)
+    amputee_recover_threshold: float = 0.075  # m, sagittal
+    amputee_recover_threshold_lateral: float = 0.075  # m
+    amputee_recover_ss_time: float = 0.70  # s
+    # step-to-step capture on the stump: while the foot swings (the stump the only support, no ZMP authority) its
+    # foothold is re-aimed every tick at ξ(T) − b, ξ(T) = u + (ξ − u) e^{ωT} the DCM that the stump's point u carries
+    # it to by the landing, b the plan's own DCM offset from that foothold at its landing; the steps after it are
+    # re-planned from it; straight ahead the walk starts with the stump's swing (the foot, with its ankle, supporting)
+    amputee_capture: bool = True
+    amputee_capture_stop: float = 0.08  # s before the landing after which the foothold stays
+    # the capture's DCM takes the centroidal angular momentum L (joint-state belief and gyro) into account: on a point
+    # contact only the momentum about the contact, L + m (c − p) × ċ, is driven by gravity alone, so the CoM velocity
+    # that the swinging leg borrows is given back: ξ = c + (ċ + (L_y, −L_x) / (m h)) / ω
+    amputee_capture_momentum: bool = True
+    amputee_dcm_plan: bool = True  # the CoM reference follows the ZMP plan's exact DCM (the preview smooths the ZMP
+    # off the stump point, where a point contact cannot put it)
+    amputee_dcm_gain: float | None = 1.0  # the DCM feedback gain of an amputee walking (None: ``dcm_gain``; standing
+    # it is ``dcm_gain``: 1.0 standing rocked the weight off the stump)
+    # the capture predicts the DCM at the landing as u + (ξ − u) e^{κωT}: on the stump the measured DCM diverges
+    # slower than the LIPM's about the contact point (1.6× sagittally, 2.0× laterally over the swing's last 0.24 s,
+    # where e^{ωT} = 2.1), and the full e^{ωT} made footholds the foot chased and lost (counts: ``walk_notes.md``)
+    amputee_capture_omega: float = 0.6
+    # the double support onto the stump takes the ZMP this fraction of the way from the foot's stance ZMP to the
+    # stump, jumping onto it at the lift (1: all the way; 0.5 removes most of the drift toward the stump but walks
+    # 0.2 m less in 22 s)
+    amputee_ds_reach: float = 1.0
+    # the capture moves the foot this fraction of the way along the stump's heading from the planner's foothold to
+    # the capture point (the whole way across it): the foot's long sole takes the rest in its 0.9 s stance
+    amputee_capture_sagittal: float = 0.8
+    # the approach (None: off): once the feet's midpoint is within ``amputee_approach`` of the target, the heading is
+    # held at the bearing to the target then (turning on the stump near the target fell), the planner aims at the
+    # target's projection on that heading's line, moved toward the target across it by at most
+    # ``amputee_approach_lateral``, re-plans at every landing, and the stump's step beside the foot ends the walk (the
+    # foot's ankle stops it); the planner's feet-together tolerance there is ``amputee_approach_arrive`` (the capture
+    # places the foot: ±6 cm is not reached). Counts: ``paper/robustness/amputee_approach.md`` and ``walk_notes.md``
+    amputee_approach: float | None = 1.3  # m (1.0 before the crab compensation; with it (and the opt-in stop) 1.0 m
+    # 4/10 arrive, 1.2 m 7/10, 1.5 m 5/10, 0.8 m 0/10)
+    amputee_approach_lateral: float = 0.2  # m
+    amputee_approach_arrive: float | None = 0.09  # m (None: ``limits.arrive_distance``)
+    amputee_start_stump: bool = True  # every amputee walk starts on the foot, the stump swinging first
+    # crab compensation: the capture lands the foot inward, so the amputee walks at an angle γ to its heading, toward
+    # the stump; the planned heading is the bearing to the target turned by the estimate of γ (the other way), which
+    # starts at ``amputee_crab`` toward the foot's side and, at each of the foot's landings, moves the fraction
+    # ``amputee_crab_gain`` toward the angle between the mean yaw and the feet's midpoint's travel since the previous
+    # one (0, 0: off)
+    amputee_crab: float = 0.0  # rad
+    amputee_crab_gain: float = 0.3  # (0: 0/10 table walks arrive; with the stop below, 0.2 / 0.3 / 0.4: 17 / 24 /
+    # 24 of 30 arrive, 3 / 2 / 3 falls; 0.3 without it 24 of 30, 1 fall)
+    # the stop at the foot's landing (None: off): on the approach, a foot landing that leaves the resting point (the
+    # ZMP's standing place, ``amputee_stump_share`` of the way to the stump, which the CoM and pelvis stand over)
+    # within ``amputee_stop_radius`` of the target, the foot no more than ``amputee_stop_stagger`` ahead of or behind
+    # the stump (its frame), ends the walk there: the ZMP goes to the resting point and the stump's closing step is
+    # not taken (its 0.9 s swing and the double support before it); with ``amputee_stop_aim`` the approach aims the
+    # resting point at the target (else the feet's midpoint, as without the stop), and standing, the walker counts
+    # as arrived while the resting point is within ``amputee_stand_radius``
+    # (kinematic velocity: 0.13 / 0.16 m 24 of 30 table walks arrive, 2 falls, as without it; with ``imu_fusion``
+    # seeds 0–9 / 10–29 10/10 / 20/20, 0 falls, against 7/10 / 17/20 without the stop: it no longer steps in place
+    # with the feet's midpoint 0.12–0.16 m short and the pelvis resting 0.1 m behind it)
+    amputee_stop_radius: float | None = 0.13  # m
+    amputee_stop_stagger: float = 0.15  # m
+    amputee_stop_aim: bool = False  # (True: the table 10/10 as well, but 40 s walks to (1, 0) / (2, 0) 2 / 3 of 10
+    # arrive, against 7 / 10 without: the approach begins at the start, and aiming the resting point, ≈ 0.1 m
+    # toward the stump of the midpoint, the walk drifts there and steps in place 0.2–0.4 m off)
+    amputee_stand_radius: float | None = 0.16  # m, standing, arrived within it (None: ``amputee_stop_radius``): the
+    # approach's closing step, planned within ``amputee_approach_arrive`` of the target, lands a few cm off
