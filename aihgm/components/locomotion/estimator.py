@@ -107,7 +107,7 @@ class BaseEstimator:
         self.kinematic_velocity = np.zeros(3)  # the pelvis' world velocity from the legs alone (last update)
         self.foot_velocities: dict = {}  # side -> the pelvis' world velocity that foot's kinematics implies
         self._dv, self._dt = np.zeros(3), 0.0  # the accelerometer's integral since the last update
-        self._age = {s: 0 for s in SIDES}  # updates since each leg's contact onset (0: not in contact)
+        self.contact_age = {s: 0 for s in SIDES}  # updates since each leg's contact onset (0: not in contact)
         self.stump_height = stump_height  # m, above the anchored foot's ground at which a stump may touch down
         self._shank = {s: None for s in kin.stump}  # the stump's shank attitude at the last update (rolling)
         self._up = np.array([0.0, 0.0, STUMP_RADIUS])
@@ -252,7 +252,7 @@ class BaseEstimator:
         A, b = np.vstack(A), np.concatenate(b)
         v_local = np.linalg.lstsq(A, b, rcond=None)[0]  # base linear velocity in the pelvis frame
         for s in SIDES:
-            self._age[s] = self._age[s] + 1 if self.contact[s] else 0
+            self.contact_age[s] = self.contact_age[s] + 1 if self.contact[s] else 0
         self.kinematic_velocity = R @ v_local
         if self.fusion is not None:
             self.foot_velocities = {s: (wgt, R @ np.linalg.lstsq(Js, bs, rcond=None)[0])
@@ -281,7 +281,7 @@ class BaseEstimator:
         f = self.fusion
         f.predict(self._dv, self._dt)
         self._dv[:], self._dt = 0.0, 0.0
-        landing = {s for s in SIDES if 0 < self._age[s] <= self.touchdown_ticks}
+        landing = {s for s in SIDES if 0 < self.contact_age[s] <= self.touchdown_ticks}
         if any(self.contact.values()):  # else no foot on the ground: the accelerometer alone
             for s, (wgt, v_s) in self.foot_velocities.items():
                 f.correct(v_s + lever, (self.r_touchdown if s in landing else self.r_kin) / wgt)

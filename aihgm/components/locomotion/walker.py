@@ -106,7 +106,6 @@ class WalkingController:
         fusion = VelocityFusion(params.imu_q, params.imu_gate) if params.imu_fusion else None
         self.est = BaseEstimator(self.kin, fusion=fusion, r_kin=params.imu_r, r_touchdown=params.imu_r_touchdown,
                                  touchdown_ticks=params.imu_touchdown_ticks, period=params.period)
-        self._contact_age = {s: 0 for s in SIDES}  # ticks each foot has been in contact (estimator)
         self.start = start
         self.q_nominal = np.array([NOMINAL_POSE[n] for n in self.joints])
         self.q_set = self.q_nominal.copy()
@@ -665,8 +664,6 @@ class WalkingController:
                         swinging.side: self.time > swinging.t_lift + 0.6 * (swinging.t_land - swinging.t_lift)}
         st = self.est.update(prop, expected)
         self.state = st
-        for s in SIDES:
-            self._contact_age[s] = self._contact_age[s] + 1 if st.contact.get(s) else 0
         for s in self.stump:  # the stump's first touchdown from the start pose: its foothold is where it landed
             if s not in self._stump_down and st.contact.get(s) and self.mode == "stand":
                 self._stump_down.add(s)
@@ -716,7 +713,7 @@ class WalkingController:
             lateral = p.recover_threshold if p.recover_threshold_lateral is None else p.recover_threshold_lateral
             local = rot(self._mean_yaw()).T @ self.err_f  # sagittal, lateral
             size = np.hypot(local[0], local[1] * p.recover_threshold / lateral)  # on the sagittal threshold's scale
-            fresh = p.recover_blank and any(0 < self._contact_age[f] <= p.recover_blank for f in self.foot_sides)
+            fresh = p.recover_blank and any(0 < self.est.contact_age[f] <= p.recover_blank for f in self.foot_sides)
             again = p.recover_again_time is not None and self.steps[0] is self._reaimed and \
                 self.steps[0].t_land - self.time < p.recover_again_time  # re-aimed already, landing soon
             if size > p.recover_threshold and not fresh and not self._push_growing():
