@@ -146,7 +146,7 @@ class WalkingController:
         self.steps: list[gait.Step] = []
         self.c = np.zeros(2)
         self._planned_target = None
-        self._approach_yaw = None
+        self._approach_yaw = None  # the amputee's held approach heading (``amputee_approach``), set when within reach
         self._crab = 0.0  # the amputee's crab angle estimate (``amputee_crab``), rad, positive: walking right of yaw
         self._crab_mid = None  # the feet's midpoint and mean yaw at the foot's last landing
         self.impulse = ImpulseObserver(self.kin.mass, params.period, params.recover_impulse_window,
@@ -156,7 +156,7 @@ class WalkingController:
     def set_target(self, x: float, y: float, heading: float | None = None) -> None:
         self.target = np.array([x, y], float)
         self.heading = None if heading is None else float(heading)
-        self._approach_yaw = None  # the amputee's held approach heading (``amputee_approach``), set when within reach
+        self._approach_yaw = None
 
     def set_arms(self, setpoints: dict) -> None:
         """Arm joint set points from the arm components, held by the whole-body IK from the next tick on."""
@@ -267,8 +267,7 @@ class WalkingController:
             if np.hypot(*d) > p.amputee_approach:  # the bearing turned by the crab: the target turned about the centre
                 return self._crabbed(stance, lim), self.heading, lim
             self._approach_yaw = float(np.arctan2(d[1], d[0])) + self._crab if self.heading is None else self.heading
-        sgn = 1.0 if stance.side == "right" else -1.0  # the centre lies toward the swing side
-        c = stance.xy + rot(stance.yaw) @ np.array([0.0, sgn * lim.width / 2])
+        c = self._step_centre(stance, lim)
         e = np.array([np.cos(self._approach_yaw), np.sin(self._approach_yaw)])
         n = np.array([-e[1], e[0]])
         g = self.target - c
@@ -291,9 +290,14 @@ class WalkingController:
         it, the walk's direction (γ right of the heading) points at the target (``amputee_crab``)."""
         if not self._crab:
             return self.target
-        sgn = 1.0 if stance.side == "right" else -1.0
-        c = stance.xy + rot(stance.yaw) @ np.array([0.0, sgn * lim.width / 2])
+        c = self._step_centre(stance, lim)
         return c + rot(self._crab) @ (self.target - c)
+
+    @staticmethod
+    def _step_centre(stance: Foothold, lim: StepLimits) -> np.ndarray:
+        """The centre a step from ``stance`` starts from: half the nominal width toward the swing side."""
+        sgn = 1.0 if stance.side == "right" else -1.0
+        return stance.xy + rot(stance.yaw) @ np.array([0.0, sgn * lim.width / 2])
 
     def _update_crab(self) -> None:
         """At the foot's landing: γ ← γ + k (wrap(ψ̄ − atan2(Δm)) − γ), Δm the feet's midpoint's travel since the
@@ -524,7 +528,7 @@ class WalkingController:
         R = rot(f[3])
         T = min(step.t_land - t, max(p.recover_swing_left, step.t_lift - t + p.recover_ss_time * 0.6))
         xi = self._dcm(st, w, momentum=p.recover_momentum)
-        xi_ref = self.pc.x[0] + self.pc.x[1] / w
+        xi_ref = self._reference_dcm(w)
         xi_T = u + (xi - u) * np.exp(w * T)
         # the nominal DCM offset of the planned step (its length and width, the recovery timing that follows)
         nominal = R.T @ (step.end[:2] - f[:2])
@@ -569,6 +573,10 @@ class WalkingController:
         ts = t0 + self.p.preview_dt * np.arange(int(4.0 / self.p.preview_dt))
         k = np.exp(-w * (ts - t0))
         return (k[:, None] * gait.sample(self.knots, ts)).sum(0) / k.sum()
+
+    def _reference_dcm(self, w: float) -> np.ndarray:
+        """The CoM reference's DCM, c_ref + ċ_ref/ω (the preview controller's state)."""
+        return self.pc.x[0] + self.pc.x[1] / w
 
     def _dcm(self, st, w: float, momentum: bool) -> np.ndarray:
         """The estimated DCM ξ = c + ċ/ω; with ``momentum`` the CoM velocity that the centroidal angular momentum L
@@ -708,7 +716,7 @@ class WalkingController:
         self._observe_impulse(prop, st)
         if p.recover and self.mode == "walk" and self.steps and not captured:
             w = np.sqrt(GRAVITY / self.com_height)
-            err = st.com[:2] + st.com_velocity[:2] / w - (self.pc.x[0] + self.pc.x[1] / w)
+            err = self._dcm(st, w, momentum=False) - self._reference_dcm(w)
             self.err_f += p.recover_filter * (err - self.err_f)
             lateral = p.recover_threshold if p.recover_threshold_lateral is None else p.recover_threshold_lateral
             local = rot(self._mean_yaw()).T @ self.err_f  # sagittal, lateral
@@ -785,9 +793,7 @@ class WalkingController:
         com_cmd = self.c.copy()
         if p.dcm_gain:
             w = np.sqrt(GRAVITY / self.com_height)
-            xi_ref = self.pc.x[0] + self.pc.x[1] / w
-            xi_est = st.com[:2] + st.com_velocity[:2] / w
-            self.dcm_error = xi_est - xi_ref
+            self.dcm_error = self._dcm(st, w, momentum=False) - self._reference_dcm(w)
             gain = p.amputee_dcm_gain if (self.stump and self.mode == "walk" and p.amputee_dcm_gain is not None) \
                 else p.dcm_gain
             shift = gain * self.dcm_error
