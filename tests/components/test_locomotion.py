@@ -704,12 +704,7 @@ def test_amputee_crab_estimate_turns_the_planned_heading_toward_the_foot():
     from aihgm.components.locomotion.footsteps import Foothold, StepLimits
     from aihgm.tasks.walk import WalkRun
 
-    from dataclasses import replace
-
-    from aihgm.components.locomotion import WalkParams
-
-    # (the approach's line about the feet's midpoint: without the stop, which aims the resting point instead)
-    run = WalkRun(0, ["amputate=right"], params=replace(WalkParams(), amputee_stop_radius=None))
+    run = WalkRun(0, ["amputate=right"])
     w = run.walker
     run.step()  # the walker initialises on its first tick
     p, lim = w.p, StepLimits(width=0.34)

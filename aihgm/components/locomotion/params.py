@@ -210,16 +210,15 @@ class WalkParams:
     # ZMP's standing place, ``amputee_stump_share`` of the way to the stump, which the CoM and pelvis stand over)
     # within ``amputee_stop_radius`` of the target, the foot no more than ``amputee_stop_stagger`` ahead of or behind
     # the stump (its frame), ends the walk there: the ZMP goes to the resting point and the stump's closing step is
-    # not taken (its 0.9 s swing and the double support before it); with ``amputee_stop_aim`` the approach aims the
-    # resting point at the target (else the feet's midpoint, as without the stop), and standing, the walker counts
-    # as arrived while the resting point is within ``amputee_stand_radius``
+    # not taken (its 0.9 s swing and the double support before it); the approach still aims the feet's midpoint at
+    # the target (aiming the resting point, the table 10/10 as well, but 40 s walks to (1, 0) / (2, 0) 2 / 3 of 10
+    # arrive against 7 / 10: the approach begins at the start, and the walk drifted toward the stump and stepped in
+    # place 0.2–0.4 m off), and standing, the walker counts as arrived while the resting point is within
+    # ``amputee_stand_radius``
     # (kinematic velocity: 0.13 / 0.16 m 24 of 30 table walks arrive, 2 falls, as without it; with ``imu_fusion``
     # seeds 0–9 / 10–29 10/10 / 20/20, 0 falls, against 7/10 / 17/20 without the stop: it no longer steps in place
     # with the feet's midpoint 0.12–0.16 m short and the pelvis resting 0.1 m behind it)
     amputee_stop_radius: float | None = 0.13  # m
     amputee_stop_stagger: float = 0.15  # m
-    amputee_stop_aim: bool = False  # (True: the table 10/10 as well, but 40 s walks to (1, 0) / (2, 0) 2 / 3 of 10
-    # arrive, against 7 / 10 without: the approach begins at the start, and aiming the resting point, ≈ 0.1 m
-    # toward the stump of the midpoint, the walk drifts there and steps in place 0.2–0.4 m off)
     amputee_stand_radius: float | None = 0.16  # m, standing, arrived within it (None: ``amputee_stop_radius``): the
     # approach's closing step, planned within ``amputee_approach_arrive`` of the target, lands a few cm off

@@ -271,11 +271,6 @@ class WalkingController:
         e = np.array([np.cos(self._approach_yaw), np.sin(self._approach_yaw)])
         n = np.array([-e[1], e[0]])
         g = self.target - c
-        if p.amputee_stop_radius is not None and p.amputee_stop_aim and self.foot_sides:
-            # the feet's midpoint where the resting point (``amputee_stump_share`` of the way from the foot to the
-            # stump) comes onto the target
-            toward_foot = 1.0 if self.foot_sides[0] == "left" else -1.0
-            g = g - n * toward_foot * (0.5 - p.amputee_stump_share) * lim.width
         if self._crab:  # the walk goes along m, γ right of the heading: the target's distance along it and across
             m = rot(-self._crab) @ e
             along, across = m @ g, np.array([-m[1], m[0]]) @ g
