@@ -60,6 +60,14 @@ class WalkParams:
     # ξ = c + (ċ + (L_y, −L_x) / (m h)) / ω, as the amputee's capture (``amputee_capture_momentum``)
     recover_momentum: bool = True
     recover_share: float = 0.9  # the catch foothold moves this share of the way from the planned one to ξ_T − b
+    # speed terms (off by default; measured in ``walk_notes.md``, speed rounds 6–7): the trigger's DCM error on the
+    # momentum-corrected DCM (the swing leg's borrowed CoM velocity given back, as the catch's ``recover_momentum``),
+    # the catch's prediction ξ_T = u + (ξ − u) e^{κωT} with κ = ``recover_capture_omega``, a catch foothold moved
+    # back along the stance heading until ξ_T leads it by at least ``recover_min_lead`` (0: off), and a blocked swing
+    # that lands no later than planned (``swing_block_no_later``)
+    recover_trigger_momentum: bool = False
+    recover_capture_omega: float = 1.0
+    recover_min_lead: float = 0.0  # m
     reach_forward: float = 0.55  # m, reachable foothold relative to the stance foot (its frame)
     reach_backward: float = 0.40
     reach_width_min: float = 0.17  # no leg crossing
@@ -126,6 +134,7 @@ class WalkParams:
     swing_block_force: float = 400.0  # N, horizontal F/T on a swinging foot taken as a blocked swing (0: off;
     # normal swings read up to ~190 N, a shin or toe shoving a 5 kg box 300–500 N)
     swing_block_land_time: float = 0.3  # s, a blocked swing lands this soon, where it is
+    swing_block_no_later: bool = False  # ... but no later than planned (a fast catch swing's inertia reads > 400 N)
     swing_inertia_ff: float = 1.0  # swing leg feedforward M_leg q̈_d for the planned sole acceleration (0: off)
     swing_from_estimate: bool = True  # swing leg IK from the estimated pelvis pose
     measured_feet: bool = True  # re-anchor the footholds on the estimator's feet at each touchdown

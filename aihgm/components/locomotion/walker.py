@@ -524,7 +524,7 @@ class WalkingController:
         T = min(step.t_land - t, max(p.recover_swing_left, step.t_lift - t + p.recover_ss_time * 0.6))
         xi = self._dcm(st, w, momentum=p.recover_momentum)
         xi_ref = self._reference_dcm(w)
-        xi_T = u + (xi - u) * np.exp(w * T)
+        xi_T = u + (xi - u) * np.exp(p.recover_capture_omega * w * T)
         # the nominal DCM offset of the planned step (its length and width, the recovery timing that follows)
         nominal = R.T @ (step.end[:2] - f[:2])
         sgn = 1.0 if step.side == "left" else -1.0
@@ -532,6 +532,9 @@ class WalkingController:
         target = xi_T - rot(step.end[3]) @ b
         if p.recover_share != 1.0:  # the catch takes this share of its move off the planned foothold
             target = step.end[:2] + p.recover_share * (target - step.end[:2])
+        if p.recover_min_lead:  # ξ_T leads the foothold by at least d along the stance heading
+            e = R[:, 0]
+            target = target - max(0.0, p.recover_min_lead - e @ (xi_T - target)) * e
         local = R.T @ (target - f[:2])
         local[0] = np.clip(local[0], -p.reach_backward, p.reach_forward)
         local[1] = sgn * np.clip(sgn * local[1], p.reach_width_min, p.reach_width_max)
@@ -619,7 +622,10 @@ class WalkingController:
         here = gait.swing_pose(step, t, p.timing.swing_height, p.timing.lift_fraction)
         end = step.end.copy()
         end[:2] = here[:2]
-        new = gait.retarget(step, t, end, t + p.swing_block_land_time, p.timing.swing_height, p.timing.lift_fraction)
+        t_land = t + p.swing_block_land_time
+        if p.swing_block_no_later:
+            t_land = min(t_land, max(step.t_land, t + 0.12))
+        new = gait.retarget(step, t, end, t_land, p.timing.swing_height, p.timing.lift_fraction)
         if self._released is step:
             self._released = new
         self._blocked = new
@@ -711,7 +717,7 @@ class WalkingController:
         self._observe_impulse(prop, st)
         if p.recover and self.mode == "walk" and self.steps and not captured:
             w = np.sqrt(GRAVITY / self.com_height)
-            err = self._dcm(st, w, momentum=False) - self._reference_dcm(w)
+            err = self._dcm(st, w, momentum=p.recover_trigger_momentum) - self._reference_dcm(w)
             self.err_f += p.recover_filter * (err - self.err_f)
             lateral = p.recover_threshold if p.recover_threshold_lateral is None else p.recover_threshold_lateral
             local = rot(self._mean_yaw()).T @ self.err_f  # sagittal, lateral
