@@ -111,6 +111,11 @@ class WalkParams:
     early_touchdown_shift_min_travel: float = 0.25  # m
     slope_max_forward: float | None = 0.15  # m, the step length limit from a stance sole on a planned slope, tilted
     # beyond ``sole_admittance_deadband`` (None: as on level ground; 0.30 m steps: incline 7/20, 0.12 or 0.20 fell more)
+    # the slope's step limit also for a step planned before its stance sole conformed (planned at the touchdown, the
+    # sole still level: a toe on the ramp's foot, a bouncing landing): until this phase of its swing (None: off), a
+    # step whose stance sole now lies on a believed slope and whose foothold is more than ``slope_max_forward`` ahead
+    # of it (the stance frame) is shortened to it, its height on the stance plane, and the steps after re-planned
+    slope_limit_phase: float | None = None
     # sole admittance (foot damping after Kajita et al. 2010, :meth:`_sole_admittance`): a loaded sole's commanded
     # tilt δ turns at δ̇ = F_z (p − clip(p, p_d ± band)) / D toward the measured moment (p, p_d: measured and planned
     # CoP, D = ``sole_admittance`` N·m·s/rad; 0: off), only growing, and never beyond the sole's measured tilt (level

@@ -140,6 +140,7 @@ class WalkingController:
         self._blocked = None  # the swing that was cut short by a blocked foot
         self._reaimed = None  # the last step re-aimed by the step adjustment
         self.blocked_swings = 0
+        self.slope_limits = 0  # steps shortened by ``slope_limit_phase``
         self.quick_left = 0  # steps still to take with the recovery timing
         self.err_f = np.zeros(2)  # low-passed DCM error
         self.recovering = False
@@ -615,6 +616,42 @@ class WalkingController:
         zmp_now = gait.sample(self.knots, np.array([t]))[0]
         self._plan(step.side, new.t_lift, zmp_now, t, first=new, quick=0)
 
+    def _slope_limit(self, st) -> None:
+        """A step planned before its stance sole conformed to a slope (``slope_limit_phase``): while its swing is
+        before that phase, a foothold more than ``slope_max_forward`` ahead of the stance sole on a believed slope (its
+        frame, x) comes back to it, its height on the stance plane; not yet moving horizontally (phase ≤ the lift
+        fraction) the step keeps its lift and only its foothold changes, later it is re-targeted from where the foot
+        is, landing when planned. The steps after it are re-planned (on the slope: ``slope_max_forward`` too)."""
+        p, t = self.p, self.time
+        step = self.steps[0]
+        stance = other(step.side)
+        if step is self._reaimed or step is self._blocked or step.side not in self.foot_sides or \
+                stance not in self.foot_sides or not st.contact.get(stance):
+            return
+        phase = (t - step.t_lift) / (step.t_land - step.t_lift)
+        n = self._ground_normal(stance)
+        if phase > p.slope_limit_phase or n[2] >= np.cos(p.sole_admittance_deadband):
+            return
+        f = self.feet[stance]
+        R = rot(f[3])
+        local = R.T @ (step.end[:2] - f[:2])
+        if local[0] <= p.slope_max_forward + 0.01:
+            return
+        local[0] = p.slope_max_forward
+        end = step.end.copy()
+        end[:2] = f[:2] + R @ local
+        end[2] = plane_height(f, n, end[0], end[1])
+        if phase <= p.timing.lift_fraction:  # (minimum jerk: no horizontal motion yet)
+            new = replace(step, end=end, normal_end=n.copy())
+        else:
+            new = gait.retarget(step, t, end, step.t_land, p.timing.swing_height, p.timing.lift_fraction)
+            new.normal_end = n.copy()
+        if self._released is step:
+            self._released = new
+        self.slope_limits += 1
+        zmp_now = gait.sample(self.knots, np.array([t]))[0]
+        self._plan(step.side, new.t_lift, zmp_now, t, first=new, quick=self.quick_left)
+
     def _swing_blocked(self, step: gait.Step) -> None:
         """The swing foot's F/T feels a horizontal push mid-swing (it ran into something): it lands where it is now
         within ``swing_block_land_time`` instead of shoving on, and the steps after it are re-planned from there."""
@@ -710,6 +747,8 @@ class WalkingController:
                         abs(z - swinging.end[2]) > p.sole_plan_height_tolerance:
                     swinging.end[2] = z
                     swinging.normal_end = n
+        if p.slope_limit_phase is not None and p.slope_max_forward is not None and self.mode == "walk" and self.steps:
+            self._slope_limit(st)
         captured = self.stump and p.amputee_capture and self.mode == "walk" and self.steps and \
             self.steps[0].side in self.foot_sides  # the foot's step off the stump: placed by the capture alone
         if captured and self.steps[0].t_lift <= self.time:
