@@ -116,6 +116,9 @@ class WalkParams:
     # step whose stance sole now lies on a believed slope and whose foothold is more than ``slope_max_forward`` ahead
     # of it (the stance frame) is shortened to it, its height on the stance plane, and the steps after re-planned
     slope_limit_phase: float | None = None
+    slope_ss_time: float | None = None  # s, the single support of a (not quick) step from a stance sole believed
+    # tilted more than ``slope_ss_tilt`` (None: the nominal one)
+    slope_ss_tilt: float = 0.05  # rad (the ramp's soles read 4–6°, a toe on the glass plate's 2 mm edge 2°)
     # sole admittance (foot damping after Kajita et al. 2010, :meth:`_sole_admittance`): a loaded sole's commanded
     # tilt δ turns at δ̇ = F_z (p − clip(p, p_d ± band)) / D toward the measured moment (p, p_d: measured and planned
     # CoP, D = ``sole_admittance`` N·m·s/rad; 0: off), only growing, and never beyond the sole's measured tilt (level

@@ -368,6 +368,8 @@ class WalkingController:
                 ss = p.short_step_ss_time  # a step turning in place: no momentum to catch, the swing is short
             elif p.turn_step_ss_time and not fast and turn > p.short_step_turn:
                 ss = min(ss, p.turn_step_ss_time)  # a step turning while it travels
+            if p.slope_ss_time is not None and not fast and normals[stance_side][2] < np.cos(p.slope_ss_tilt):
+                ss = p.slope_ss_time  # a step from a sole on a slope
             zmp_end = None
             if self.stump and stance_side not in self.stump:  # heel to toe on the foot
                 zmp, zmp_end = self._foot_zmp_roll(zmp, feet[stance_side][3])
