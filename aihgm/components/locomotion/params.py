@@ -111,14 +111,18 @@ class WalkParams:
     early_touchdown_shift_min_travel: float = 0.25  # m
     slope_max_forward: float | None = 0.15  # m, the step length limit from a stance sole on a planned slope, tilted
     # beyond ``sole_admittance_deadband`` (None: as on level ground; 0.30 m steps: incline 7/20, 0.12 or 0.20 fell more)
-    # the slope's step limit also for a step planned before its stance sole conformed (planned at the touchdown, the
-    # sole still level: a toe on the ramp's foot, a bouncing landing): until this phase of its swing (None: off), a
-    # step whose stance sole now lies on a believed slope and whose foothold is more than ``slope_max_forward`` ahead
-    # of it (the stance frame) is shortened to it, its height on the stance plane, and the steps after re-planned
+    # the slope's step limit also for a step planned before its stance sole conformed (planned at its touchdown, the
+    # sole still level: a long step's toe blocked on the ramp's foot, a bouncing landing): until ``slope_limit_phase``
+    # of its swing (None: off), a step whose stance sole is now believed tilted beyond ``slope_tilt`` and whose
+    # foothold lies more than ``slope_max_forward`` ahead of it (stance frame) is shortened to that, its height on the
+    # stance plane, and the steps after it re-planned; steps from such a sole take ``slope_ss_time`` (None: the
+    # nominal). Measured with S = the T terms + 0.40 m steps + 0.65 s (``walk_notes.md``, incline): incline seeds 0–9
+    # 6 → 10/10, 10–19 4 → 8/10 (phase 0.3 or 0.5 the same, 0.15 with the single support as well); with
+    # ``slope_ss_time`` 0.70 s incline 0–29 30/30 (0.75 s: 19/20 on 0–19; the single support alone 10/20); beyond
+    # 1.4° rather than 3° the toe on the glass plate's edge (2°) shortened glass walks: 6/10, seeds 10–19 7/10
     slope_limit_phase: float | None = None
-    slope_ss_time: float | None = None  # s, the single support of a (not quick) step from a stance sole believed
-    # tilted more than ``slope_ss_tilt`` (None: the nominal one)
-    slope_ss_tilt: float = 0.05  # rad (the ramp's soles read 4–6°, a toe on the glass plate's 2 mm edge 2°)
+    slope_ss_time: float | None = None  # s
+    slope_tilt: float = 0.05  # rad (the ramp's soles read 4–6°, a toe on the glass plate's 2 mm edge 2°)
     # sole admittance (foot damping after Kajita et al. 2010, :meth:`_sole_admittance`): a loaded sole's commanded
     # tilt δ turns at δ̇ = F_z (p − clip(p, p_d ± band)) / D toward the measured moment (p, p_d: measured and planned
     # CoP, D = ``sole_admittance`` N·m·s/rad; 0: off), only growing, and never beyond the sole's measured tilt (level

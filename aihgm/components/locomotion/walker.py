@@ -368,7 +368,7 @@ class WalkingController:
                 ss = p.short_step_ss_time  # a step turning in place: no momentum to catch, the swing is short
             elif p.turn_step_ss_time and not fast and turn > p.short_step_turn:
                 ss = min(ss, p.turn_step_ss_time)  # a step turning while it travels
-            if p.slope_ss_time is not None and not fast and normals[stance_side][2] < np.cos(p.slope_ss_tilt):
+            if p.slope_ss_time is not None and not fast and normals[stance_side][2] < np.cos(p.slope_tilt):
                 ss = p.slope_ss_time  # a step from a sole on a slope
             zmp_end = None
             if self.stump and stance_side not in self.stump:  # heel to toe on the foot
@@ -619,11 +619,12 @@ class WalkingController:
         self._plan(step.side, new.t_lift, zmp_now, t, first=new, quick=0)
 
     def _slope_limit(self, st) -> None:
-        """A step planned before its stance sole conformed to a slope (``slope_limit_phase``): while its swing is
-        before that phase, a foothold more than ``slope_max_forward`` ahead of the stance sole on a believed slope (its
-        frame, x) comes back to it, its height on the stance plane; not yet moving horizontally (phase ≤ the lift
-        fraction) the step keeps its lift and only its foothold changes, later it is re-targeted from where the foot
-        is, landing when planned. The steps after it are re-planned (on the slope: ``slope_max_forward`` too)."""
+        """A step planned before its stance sole conformed to a slope (``slope_limit_phase``): before that phase of
+        its swing, with the stance sole believed tilted beyond ``slope_tilt``, a foothold more than
+        ``slope_max_forward`` ahead of it (its frame, x) comes back to that, its height on the stance plane. Not yet
+        moving horizontally (phase ≤ the lift fraction: minimum jerk, no horizontal velocity) the step keeps its lift
+        and only its foothold changes; later it is re-targeted from where the foot is (:func:`.gait.retarget`),
+        landing when planned. The steps after it are re-planned (from the slope: ``slope_max_forward`` as well)."""
         p, t = self.p, self.time
         step = self.steps[0]
         stance = other(step.side)
@@ -632,7 +633,7 @@ class WalkingController:
             return
         phase = (t - step.t_lift) / (step.t_land - step.t_lift)
         n = self._ground_normal(stance)
-        if phase > p.slope_limit_phase or n[2] >= np.cos(p.sole_admittance_deadband):
+        if phase > p.slope_limit_phase or n[2] >= np.cos(p.slope_tilt):
             return
         f = self.feet[stance]
         R = rot(f[3])
