@@ -140,6 +140,7 @@ class WalkingController:
         self._blocked = None  # the swing that was cut short by a blocked foot
         self._reaimed = None  # the last step re-aimed by the step adjustment
         self.blocked_swings = 0
+        self.slope_limits = 0  # steps shortened by ``slope_limit_phase``
         self.quick_left = 0  # steps still to take with the recovery timing
         self.err_f = np.zeros(2)  # low-passed DCM error
         self.recovering = False
@@ -367,6 +368,8 @@ class WalkingController:
                 ss = p.short_step_ss_time  # a step turning in place: no momentum to catch, the swing is short
             elif p.turn_step_ss_time and not fast and turn > p.short_step_turn:
                 ss = min(ss, p.turn_step_ss_time)  # a step turning while it travels
+            if p.slope_ss_time is not None and not fast and normals[stance_side][2] < np.cos(p.slope_tilt):
+                ss = p.slope_ss_time  # a step from a sole on a slope
             zmp_end = None
             if self.stump and stance_side not in self.stump:  # heel to toe on the foot
                 zmp, zmp_end = self._foot_zmp_roll(zmp, feet[stance_side][3])
@@ -615,6 +618,43 @@ class WalkingController:
         zmp_now = gait.sample(self.knots, np.array([t]))[0]
         self._plan(step.side, new.t_lift, zmp_now, t, first=new, quick=0)
 
+    def _slope_limit(self, st) -> None:
+        """A step planned before its stance sole conformed to a slope (``slope_limit_phase``): before that phase of
+        its swing, with the stance sole believed tilted beyond ``slope_tilt``, a foothold more than
+        ``slope_max_forward`` ahead of it (its frame, x) comes back to that, its height on the stance plane. Not yet
+        moving horizontally (phase ≤ the lift fraction: minimum jerk, no horizontal velocity) the step keeps its lift
+        and only its foothold changes; later it is re-targeted from where the foot is (:func:`.gait.retarget`),
+        landing when planned. The steps after it are re-planned (from the slope: ``slope_max_forward`` as well)."""
+        p, t = self.p, self.time
+        step = self.steps[0]
+        stance = other(step.side)
+        if step is self._reaimed or step is self._blocked or step.side not in self.foot_sides or \
+                stance not in self.foot_sides or not st.contact.get(stance):
+            return
+        phase = (t - step.t_lift) / (step.t_land - step.t_lift)
+        n = self._ground_normal(stance)
+        if phase > p.slope_limit_phase or n[2] >= np.cos(p.slope_tilt):
+            return
+        f = self.feet[stance]
+        R = rot(f[3])
+        local = R.T @ (step.end[:2] - f[:2])
+        if local[0] <= p.slope_max_forward + 0.01:
+            return
+        local[0] = p.slope_max_forward
+        end = step.end.copy()
+        end[:2] = f[:2] + R @ local
+        end[2] = plane_height(f, n, end[0], end[1])
+        if phase <= p.timing.lift_fraction:  # (minimum jerk: no horizontal motion yet)
+            new = replace(step, end=end, normal_end=n.copy())
+        else:
+            new = gait.retarget(step, t, end, step.t_land, p.timing.swing_height, p.timing.lift_fraction)
+            new.normal_end = n.copy()
+        if self._released is step:
+            self._released = new
+        self.slope_limits += 1
+        zmp_now = gait.sample(self.knots, np.array([t]))[0]
+        self._plan(step.side, new.t_lift, zmp_now, t, first=new, quick=self.quick_left)
+
     def _swing_blocked(self, step: gait.Step) -> None:
         """The swing foot's F/T feels a horizontal push mid-swing (it ran into something): it lands where it is now
         within ``swing_block_land_time`` instead of shoving on, and the steps after it are re-planned from there."""
@@ -710,6 +750,8 @@ class WalkingController:
                         abs(z - swinging.end[2]) > p.sole_plan_height_tolerance:
                     swinging.end[2] = z
                     swinging.normal_end = n
+        if p.slope_limit_phase is not None and p.slope_max_forward is not None and self.mode == "walk" and self.steps:
+            self._slope_limit(st)
         captured = self.stump and p.amputee_capture and self.mode == "walk" and self.steps and \
             self.steps[0].side in self.foot_sides  # the foot's step off the stump: placed by the capture alone
         if captured and self.steps[0].t_lift <= self.time:
