@@ -36,6 +36,10 @@ class WalkParams:
     recover_swing_left: float = 0.25  # s (0.30: push from behind 3/10, 0.25 with 0.55 m reach: 6/10)
     recover_ss_time: float = 0.60  # s
     recover_ds_time: float = 0.15  # s
+    # ... after a catch with the DCM ahead of the reference along the heading (pushed from behind; None: the same): the
+    # weight goes onto the catch foot at once rather than letting the DCM run on over the old stance foot (0.02 s: with
+    # the fast gait S + the slope terms the push sweeps back 26 → 37/54, front 33 → 32; with the defaults back 45 → 16)
+    recover_ds_time_ahead: float | None = None  # s
     recover_steps: int = 2  # steps after the re-aimed one that keep the short timing
     recover_blank: int = 1  # ticks after a foot's contact onset in which no step adjustment fires: the landing impact
     # makes the kinematic CoM velocity spike (1.16 m/s estimated for 0.6 true), faking a push (0: off; with

@@ -142,6 +142,7 @@ class WalkingController:
         self.blocked_swings = 0
         self.slope_limits = 0  # steps shortened by ``slope_limit_phase``
         self.quick_left = 0  # steps still to take with the recovery timing
+        self._catch_ds = params.recover_ds_time  # s, the double support of those steps
         self.err_f = np.zeros(2)  # low-passed DCM error
         self.recovering = False
         self.steps: list[gait.Step] = []
@@ -336,7 +337,7 @@ class WalkingController:
             if first.normal_end is not None:
                 normals[first.side] = first.normal_end.copy()
             stance_side = first.side
-            t = first.t_land + self._ds_after(first.side, quick > 0, p.recover_ds_time if quick else tm.ds_time)
+            t = first.t_land + self._ds_after(first.side, quick > 0, self._catch_ds if quick else tm.ds_time)
         arrived_once = False
         horizon = t_now + self.p.preview_time + 1.0
         for _ in range(60):
@@ -355,13 +356,13 @@ class WalkingController:
             if arrived and arrived_once and travel < p.final_skip_travel and turn < p.final_skip_turn:
                 # the closing step would hardly move the foot: stand as they are (the plan counts as ending where
                 # it would have, so that the replanning at touchdowns (``final_planned``) is as before)
-                t += (p.recover_ss_time + p.recover_ds_time) if quick > 0 else (tm.ss_time + tm.ds_time)
+                t += (p.recover_ss_time + self._catch_ds) if quick > 0 else (tm.ss_time + tm.ds_time)
                 arrived_once = True
                 break
             zmp = self._stance_zmp(feet, stance_side)
             fast = quick > 0
             quick -= 1
-            ss, ds = (p.recover_ss_time, p.recover_ds_time) if fast else (tm.ss_time, tm.ds_time)
+            ss, ds = (p.recover_ss_time, self._catch_ds) if fast else (tm.ss_time, tm.ds_time)
             if stance_side in self.stump:  # on a point the CoM cannot be held: a short single support
                 ss = min(ss, p.amputee_stump_ss_time)
             elif p.short_step_ss_time and not fast and travel < p.short_step_travel and turn > p.short_step_turn:
@@ -528,6 +529,8 @@ class WalkingController:
         xi = self._dcm(st, w, momentum=p.recover_momentum)
         xi_ref = self._reference_dcm(w)
         xi_T = u + (xi - u) * np.exp(p.recover_capture_omega * w * T)
+        ahead = (R.T @ (xi - xi_ref))[0] > 0  # pushed from behind: the DCM ahead of the reference along the heading
+        self._catch_ds = p.recover_ds_time_ahead if ahead and p.recover_ds_time_ahead is not None else p.recover_ds_time
         # the nominal DCM offset of the planned step (its length and width, the recovery timing that follows)
         nominal = R.T @ (step.end[:2] - f[:2])
         sgn = 1.0 if step.side == "left" else -1.0
