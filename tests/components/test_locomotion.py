@@ -778,3 +778,50 @@ def test_amputee_stop_on_the_resting_point():
     staggered["right"][0] += p.amputee_stop_stagger + 0.05  # the stump well ahead of the foot
     w.set_target(*(feet["left"][:2] + p.amputee_stump_share * (staggered["right"][:2] - feet["left"][:2])))
     assert not w._rest_near(staggered)
+
+
+def test_catch_prediction_scales_the_divergence_by_kappa_and_keeps_the_minimum_lead():
+    """ξ_T = u + (ξ − u) e^{κωT} (``recover_capture_omega`` κ), and with ``recover_min_lead`` d the catch foothold lies
+    at least d behind ξ_T along the stance heading."""
+    predicted = {}
+    for kappa in (1.0, 0.8):
+        w, step, st, prop = _walker_in_single_support(push_velocity=(0.3, 0.0), recover_capture_omega=kappa,
+                                                      recover_min_lead=0.10)
+        om = np.sqrt(9.81 / w.com_height)
+        w._recover(prop, st, om)
+        rec, new = w.last_recovery, w.steps[0]
+        xi_T = rec["u"] + (rec["xi"] - rec["u"]) * np.exp(kappa * om * rec["T"])
+        assert rec["xi_T"] == pytest.approx(xi_T, abs=5e-3)
+        stance = w.feet[other_side(new.side)]
+        e = rot(stance[3])[:, 0]
+        assert e @ (rec["xi_T"] - new.end[:2]) >= 0.10 - 2e-3  # ξ_T leads the foothold by at least d
+        assert (rot(stance[3]).T @ (new.end[:2] - stance[:2]))[0] < w.p.reach_forward  # (not clipped by the reach)
+        predicted[kappa] = e @ rec["xi_T"]
+    assert predicted[0.8] < predicted[1.0] - 0.01  # a slower divergence predicted: the foot lands less far ahead
+
+
+def test_slope_limit_shortens_a_step_planned_on_level_ground_once_its_stance_sole_tilts():
+    """``slope_limit_phase``: early in a swing planned on a level sole, the stance sole now believed on a 5° ramp,
+    the foothold comes back to ``slope_max_forward`` ahead of it, on its plane; level, or later in the swing, nothing
+    changes."""
+    th = np.deg2rad(5.0)
+    results = {}
+    for case, (tilted, phase) in {"ramp": (True, 0.1), "level": (False, 0.1), "late": (True, 0.5)}.items():
+        w, step, st, prop = _walker_in_single_support(slope_limit_phase=0.3)
+        stance = other_side(step.side)
+        w.time = step.t_lift + phase * (step.t_land - step.t_lift)
+        st.contact = {stance: True}
+        if tilted:
+            w.normal[stance] = np.array([-np.sin(th), 0.0, np.cos(th)])
+        before = step.end.copy()
+        w._slope_limit(st)
+        f = w.feet[stance]
+        results[case] = (w.steps[0].end, before, f, w.slope_limits)
+    end, before, f, count = results["ramp"]
+    local = rot(f[3]).T @ (end[:2] - f[:2])
+    assert (rot(f[3]).T @ (before[:2] - f[:2]))[0] > 0.25  # planned as a long step
+    assert local[0] == pytest.approx(0.15) and count == 1  # ``slope_max_forward``
+    assert end[2] == pytest.approx(f[2] + np.tan(th) * (end[0] - f[0]))  # on the stance sole's plane, up the ramp
+    for case in ("level", "late"):
+        end, before, _, count = results[case]
+        assert np.allclose(end, before) and count == 0
