@@ -825,3 +825,21 @@ def test_slope_limit_shortens_a_step_planned_on_level_ground_once_its_stance_sol
     for case in ("level", "late"):
         end, before, _, count = results[case]
         assert np.allclose(end, before) and count == 0
+
+
+def test_double_support_after_a_landing_follows_the_dcm():
+    """``recover_ds_land_lead``: a landing with the DCM ahead of the landed sole lifts the next swing within
+    ``recover_ds_land_time``; with the DCM behind it, the next lift keeps its planned time."""
+    lifts = {}
+    for v in (0.3, 2.0):
+        w, step, st, prop = _walker_in_single_support(push_velocity=(v, 0.0), recover_ds_land_lead=0.0)
+        w.state = st
+        w.feet[step.side] = step.end.copy()  # it has landed where planned
+        w.time = step.t_land
+        w.steps.pop(0)
+        planned = w.steps[0].t_lift
+        lifts[v] = (w._lift_after_landing(step), planned, w.time)
+    lift, planned, now = lifts[0.3]
+    assert lift == planned > now + 0.1  # the DCM behind the new stance foot: the double support as planned
+    lift, planned, now = lifts[2.0]
+    assert lift == pytest.approx(now + 0.02) and planned > now + 0.1

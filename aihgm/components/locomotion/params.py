@@ -36,10 +36,17 @@ class WalkParams:
     recover_swing_left: float = 0.25  # s (0.30: push from behind 3/10, 0.25 with 0.55 m reach: 6/10)
     recover_ss_time: float = 0.60  # s
     recover_ds_time: float = 0.15  # s
-    # ... after a catch with the DCM ahead of the reference along the heading (pushed from behind; None: the same): the
-    # weight goes onto the catch foot at once rather than letting the DCM run on over the old stance foot (0.02 s: with
-    # the fast gait S + the slope terms the push sweeps back 26 → 37/54, front 33 → 32; with the defaults back 45 → 16)
-    recover_ds_time_ahead: float | None = None  # s
+    # a double support that follows the DCM (None: off): at a touchdown the next swing lifts at most
+    # ``recover_ds_land_time`` after it while the estimated DCM leads the landed sole along its heading by more than
+    # ``recover_ds_land_lead`` (the DCM beyond the new stance foot: moving the ZMP over slowly lets it run on; the
+    # lead is backward for a swing that moved back). With the fast gait G (``walk_notes.md``, pushes at speed) 0.0 m:
+    # push sweeps back 26 → 45/54, front 33 → 36/54 (the lead's direction from the feet's order rather than the
+    # swing's motion: back 40, front 32; a double support of 0.02 s after every catch pushed from behind: back 37,
+    # front 32, with the default gait back 45 → 16); table seeds random 20/20 at 0.335, pushes 10/10, incline, glass
+    # 10/10, obstacles 8/10 (G 9/10); 0.02 m: back 43, front 34, random 19/20 at 0.344, push front 9/10, obstacles
+    # 9/10, the rest 10/10
+    recover_ds_land_lead: float | None = None  # m
+    recover_ds_land_time: float = 0.02  # s
     recover_steps: int = 2  # steps after the re-aimed one that keep the short timing
     recover_blank: int = 1  # ticks after a foot's contact onset in which no step adjustment fires: the landing impact
     # makes the kinematic CoM velocity spike (1.16 m/s estimated for 0.6 true), faking a push (0: off; with

@@ -142,7 +142,6 @@ class WalkingController:
         self.blocked_swings = 0
         self.slope_limits = 0  # steps shortened by ``slope_limit_phase``
         self.quick_left = 0  # steps still to take with the recovery timing
-        self._catch_ds = params.recover_ds_time  # s, the double support of those steps
         self.err_f = np.zeros(2)  # low-passed DCM error
         self.recovering = False
         self.steps: list[gait.Step] = []
@@ -337,7 +336,7 @@ class WalkingController:
             if first.normal_end is not None:
                 normals[first.side] = first.normal_end.copy()
             stance_side = first.side
-            t = first.t_land + self._ds_after(first.side, quick > 0, self._catch_ds if quick else tm.ds_time)
+            t = first.t_land + self._ds_after(first.side, quick > 0, p.recover_ds_time if quick else tm.ds_time)
         arrived_once = False
         horizon = t_now + self.p.preview_time + 1.0
         for _ in range(60):
@@ -356,13 +355,13 @@ class WalkingController:
             if arrived and arrived_once and travel < p.final_skip_travel and turn < p.final_skip_turn:
                 # the closing step would hardly move the foot: stand as they are (the plan counts as ending where
                 # it would have, so that the replanning at touchdowns (``final_planned``) is as before)
-                t += (p.recover_ss_time + self._catch_ds) if quick > 0 else (tm.ss_time + tm.ds_time)
+                t += (p.recover_ss_time + p.recover_ds_time) if quick > 0 else (tm.ss_time + tm.ds_time)
                 arrived_once = True
                 break
             zmp = self._stance_zmp(feet, stance_side)
             fast = quick > 0
             quick -= 1
-            ss, ds = (p.recover_ss_time, self._catch_ds) if fast else (tm.ss_time, tm.ds_time)
+            ss, ds = (p.recover_ss_time, p.recover_ds_time) if fast else (tm.ss_time, tm.ds_time)
             if stance_side in self.stump:  # on a point the CoM cannot be held: a short single support
                 ss = min(ss, p.amputee_stump_ss_time)
             elif p.short_step_ss_time and not fast and travel < p.short_step_travel and turn > p.short_step_turn:
@@ -485,9 +484,29 @@ class WalkingController:
             return
         # the amputee's approach is re-planned at every landing but the last (the stump closing beside the foot)
         approach = self.stump and self._approach_yaw is not None and len(self.steps) > 1
-        if not self.final_planned or self._target_moved() or self.quick_left or approach:
+        t_lift = self._lift_after_landing(step)
+        if not self.final_planned or self._target_moved() or self.quick_left or approach or \
+                t_lift < self.steps[0].t_lift:
             zmp_now = gait.sample(self.knots, np.array([self.time]))[0]
-            self._plan(self.steps[0].side, self.steps[0].t_lift, zmp_now, self.time, quick=self.quick_left)
+            self._plan(self.steps[0].side, t_lift, zmp_now, self.time, quick=self.quick_left)
+
+    def _lift_after_landing(self, step: gait.Step) -> float:
+        """The next swing's lift after ``step`` landed: as planned, or with ``recover_ds_land_lead`` no later than
+        ``recover_ds_land_time`` from now while the estimated DCM leads the landed sole along its heading (backward for
+        a swing that moved back) by more than that lead: the ZMP goes onto the new stance foot at once rather than
+        letting the DCM run on over the old one."""
+        p, nxt = self.p, self.steps[0]
+        if p.recover_ds_land_lead is None or step.side not in self.foot_sides or self.state is None or \
+                nxt.t_lift <= self.time:
+            return nxt.t_lift
+        w = np.sqrt(GRAVITY / self.com_height)
+        f = self.feet[step.side]
+        R = rot(f[3])
+        back = (R.T @ (step.end[:2] - step.start[:2]))[0] < 0  # a swing moving back: the lead is backward
+        lead = (R.T @ (self._dcm(self.state, w, momentum=p.recover_momentum) - f[:2]))[0] * (-1.0 if back else 1.0)
+        if lead <= p.recover_ds_land_lead:
+            return nxt.t_lift
+        return min(nxt.t_lift, self.time + p.recover_ds_land_time)
 
     def _stopping(self) -> bool:
         """An amputee's approach whose end is the stop on the resting point (``amputee_stop_radius``)."""
@@ -529,8 +548,6 @@ class WalkingController:
         xi = self._dcm(st, w, momentum=p.recover_momentum)
         xi_ref = self._reference_dcm(w)
         xi_T = u + (xi - u) * np.exp(p.recover_capture_omega * w * T)
-        ahead = (R.T @ (xi - xi_ref))[0] > 0  # pushed from behind: the DCM ahead of the reference along the heading
-        self._catch_ds = p.recover_ds_time_ahead if ahead and p.recover_ds_time_ahead is not None else p.recover_ds_time
         # the nominal DCM offset of the planned step (its length and width, the recovery timing that follows)
         nominal = R.T @ (step.end[:2] - f[:2])
         sgn = 1.0 if step.side == "left" else -1.0
