@@ -74,6 +74,15 @@ def minimum_jerk(s):
     return s**3 * (10 - 15 * s + 6 * s * s), 30 * s * s * (1 - s) ** 2
 
 
+def swing_yaw(step: Step, t: float, lift_fraction: float) -> float:
+    """A yaw that turns with the swing, a[3] + mj((s − m)/(1 − 2m)) Δψ, phase s = (t − t_lift)/(t_land − t_lift),
+    m = ``lift_fraction`` (the swing foot's own yaw at the timing's m; smaller m spreads the turn over more of the
+    swing: its peak yaw acceleration 5.77 Δψ / ((1 − 2m) T)²)."""
+    s = (t - step.t_lift) / (step.t_land - step.t_lift)
+    dyaw = (step.end[3] - step.start[3] + np.pi) % (2 * np.pi) - np.pi
+    return float(step.start[3] + minimum_jerk((s - lift_fraction) / (1 - 2 * lift_fraction))[0] * dyaw)
+
+
 def swing_pose(step: Step, t: float, height: float, lift_fraction: float = 0.15) -> np.ndarray:
     """The swing foot's (x, y, z, yaw) at time ``t``.
 

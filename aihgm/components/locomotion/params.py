@@ -151,6 +151,11 @@ class WalkParams:
     # normal swings read up to ~190 N, a shin or toe shoving a 5 kg box 300–500 N)
     swing_block_land_time: float = 0.3  # s, a blocked swing lands this soon, where it is
     swing_block_no_later: bool = False  # ... but no later than planned (a fast catch swing's inertia reads > 400 N)
+    # the pelvis yaw is the mean of the feet's yaws, the swing foot's taken with its yaw turning over [m, 1 − m] of
+    # the swing, m = ``pelvis_yaw_lift`` (None: the foot's own, the timing's ``lift_fraction``): a turning step's
+    # whole-body yaw acceleration (and the stance hip yaw's torque, which saturates at 190 N·m in 1.2 rad steps)
+    # scales with 1 / (1 − 2m)²
+    pelvis_yaw_lift: float | None = None
     swing_inertia_ff: float = 1.0  # swing leg feedforward M_leg q̈_d for the planned sole acceleration (0: off)
     swing_from_estimate: bool = True  # swing leg IK from the estimated pelvis pose
     measured_feet: bool = True  # re-anchor the footholds on the estimator's feet at each touchdown

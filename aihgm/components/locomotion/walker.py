@@ -830,6 +830,8 @@ class WalkingController:
                 R_sole = R_sole @ rpy_matrix(self.sole_tilt[s][0], self.sole_tilt[s][1], 0.0)
             soles[s] = (pose[:3], R_sole)
             yaws.append(pose[3])
+        if swing is not None and p.pelvis_yaw_lift is not None and not swing.airborne and len(yaws) == 2:
+            yaws[self.sides.index(swing.side)] = gait.swing_yaw(swing, t, p.pelvis_yaw_lift)
         yaw = float(yaws[0] + wrap(yaws[1] - yaws[0]) / 2) if len(yaws) == 2 else float(yaws[0])
         ground = float(np.mean([self.feet[s][2] for s in SIDES]))
         R_pelvis = yaw_matrix(yaw)
