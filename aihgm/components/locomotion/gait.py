@@ -83,13 +83,14 @@ def swing_yaw(step: Step, t: float, lift_fraction: float) -> float:
     return float(step.start[3] + minimum_jerk((s - lift_fraction) / (1 - 2 * lift_fraction))[0] * dyaw)
 
 
-def swing_pose(step: Step, t: float, height: float, lift_fraction: float = 0.15) -> np.ndarray:
+def swing_pose(step: Step, t: float, height: float, lift_fraction: float = 0.15,
+               yaw_fraction: float | None = None) -> np.ndarray:
     """The swing foot's (x, y, z, yaw) at time ``t``.
 
     Phase s = (t − t_lift)/(t_land − t_lift). Height: a minimum-jerk rise to ``height`` above the higher of the two
     ground heights over s ∈ [0, 0.45], and a minimum-jerk descent onto the foothold over [0.55, 1]; horizontal
     position and yaw (the short way round): minimum jerk over [m, 1 − m], m = ``lift_fraction``, so the foot
-    leaves and meets the ground vertically.
+    leaves and meets the ground vertically; the yaw over [m_ψ, 1 − m_ψ], m_ψ = ``yaw_fraction`` (None: m).
     """
     T = step.t_land - step.t_lift
     s = (t - step.t_lift) / T
@@ -114,7 +115,8 @@ def swing_pose(step: Step, t: float, height: float, lift_fraction: float = 0.15)
         z = a[2] + minimum_jerk(s / 0.45)[0] * (top - a[2])
     else:
         z = top + minimum_jerk((s - 0.55) / 0.45)[0] * (b[2] - top)
-    return np.array([a[0] + sh * (b[0] - a[0]), a[1] + sh * (b[1] - a[1]), z, a[3] + sh * dyaw])
+    syaw = sh if yaw_fraction is None else minimum_jerk((s - yaw_fraction) / (1 - 2 * yaw_fraction))[0]
+    return np.array([a[0] + sh * (b[0] - a[0]), a[1] + sh * (b[1] - a[1]), z, a[3] + syaw * dyaw])
 
 
 def _quintic_coefficients(p0, v0, p1, T):

@@ -156,6 +156,8 @@ class WalkParams:
     # whole-body yaw acceleration (and the stance hip yaw's torque, which saturates at 190 N·m in 1.2 rad steps)
     # scales with 1 / (1 − 2m)²
     pelvis_yaw_lift: float | None = None
+    swing_yaw_lift: float | None = None  # the swing foot's yaw turns over [m, 1 − m] of its swing (None: as its
+    # horizontal motion, the timing's ``lift_fraction``)
     swing_inertia_ff: float = 1.0  # swing leg feedforward M_leg q̈_d for the planned sole acceleration (0: off)
     swing_from_estimate: bool = True  # swing leg IK from the estimated pelvis pose
     measured_feet: bool = True  # re-anchor the footholds on the estimator's feet at each touchdown

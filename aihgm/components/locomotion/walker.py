@@ -662,7 +662,7 @@ class WalkingController:
         """The swing foot's F/T feels a horizontal push mid-swing (it ran into something): it lands where it is now
         within ``swing_block_land_time`` instead of shoving on, and the steps after it are re-planned from there."""
         p, t = self.p, self.time
-        here = gait.swing_pose(step, t, p.timing.swing_height, p.timing.lift_fraction)
+        here = gait.swing_pose(step, t, p.timing.swing_height, p.timing.lift_fraction, p.swing_yaw_lift)
         end = step.end.copy()
         end[:2] = here[:2]
         t_land = t + p.swing_block_land_time
@@ -817,7 +817,7 @@ class WalkingController:
         swing = self.steps[0] if (self.steps and self.steps[0].t_lift < t < self.steps[0].t_land) else None
         for s in self.sides:
             if swing is not None and s == swing.side:
-                pose = gait.swing_pose(swing, t, p.timing.swing_height, p.timing.lift_fraction)
+                pose = gait.swing_pose(swing, t, p.timing.swing_height, p.timing.lift_fraction, p.swing_yaw_lift)
                 phase = min(max((t - swing.t_lift) / (swing.t_land - swing.t_lift), 0.0), 1.0)
                 n0 = swing.normal_start if swing.normal_start is not None else np.array([0.0, 0.0, 1.0])
                 n1 = swing.normal_end if swing.normal_end is not None else np.array([0.0, 0.0, 1.0])
@@ -911,7 +911,8 @@ class WalkingController:
         q̈ = J_leg⁻¹ (a, α) with the sole acceleration from the swing trajectory by central differences."""
         p, kin, m, d = self.p, self.kin, self.kin.model, self.kin.data
         h = 0.01
-        poses = [gait.swing_pose(swing, t + k * h, p.timing.swing_height, p.timing.lift_fraction) for k in (-1, 0, 1)]
+        poses = [gait.swing_pose(swing, t + k * h, p.timing.swing_height, p.timing.lift_fraction, p.swing_yaw_lift)
+                 for k in (-1, 0, 1)]
         acc = (poses[2] - 2 * poses[1] + poses[0]) / h**2
         q = self.leg_ik.q if p.swing_from_estimate else self.ik.q
         pin.computeJointJacobians(m, d, q)
