@@ -42,6 +42,9 @@ class StepLimits:
     face_distance: float = 0.7  # m: beyond it, face the target while walking
     arrive_distance: float = 0.06  # m: close enough to put the feet together
     arrive_heading: float = 0.08  # rad
+    # the turn-to-walk transition: a step whose swing foot turns by θ (from its own yaw before the step) advances at
+    # most max_forward · cos²(min(π/2, k θ)), k = ``turn_travel_gain`` (0: off; needs the swing foot's yaw)
+    turn_travel_gain: float = 0.0
 
 
 def wrap(angle: float) -> float:
@@ -65,11 +68,12 @@ def desired_heading(centre: np.ndarray, yaw: float, target: np.ndarray, heading:
 
 
 def next_footstep(stance: Foothold, target: np.ndarray, heading: float | None, limits: StepLimits = StepLimits(),
-                  centre_offset: np.ndarray | None = None) -> tuple[Foothold, bool]:
+                  centre_offset: np.ndarray | None = None, swing_yaw: float | None = None) -> tuple[Foothold, bool]:
     """The swing foot's next foothold (the side opposite ``stance``) and whether it brings the feet together at the target.
 
     The walking "centre" (where the pelvis goes) is midway between the feet: ``stance`` offset by half the width.
-    ``centre_offset`` adds the pelvis' offset from that midpoint in the stance foot's frame (default none).
+    ``centre_offset`` adds the pelvis' offset from that midpoint in the stance foot's frame (default none);
+    ``swing_yaw``, the swing foot's yaw before the step, bounds the step's advance by its turn (``turn_travel_gain``).
     """
     swing = other(stance.side)
     sgn = 1.0 if swing == "left" else -1.0  # swing foot lies at +sgn·width along the stance foot's y axis
@@ -90,7 +94,10 @@ def next_footstep(stance: Foothold, target: np.ndarray, heading: float | None, l
     d_local = rot(yaw_new).T @ (target - centre)
     heading_error = abs(wrap(psi_d - yaw_new))
     scale = max(0.0, np.cos(heading_error)) ** 2 if np.hypot(*d_local) > limits.face_distance else 1.0
-    fwd = float(np.clip(d_local[0] * scale, -limits.max_backward, limits.max_forward * scale))
+    fwd_max = limits.max_forward * scale
+    if limits.turn_travel_gain and swing_yaw is not None:
+        fwd_max *= np.cos(min(np.pi / 2, limits.turn_travel_gain * abs(wrap(yaw_new - swing_yaw)))) ** 2
+    fwd = float(np.clip(d_local[0] * scale, -limits.max_backward, fwd_max))
     lat = float(np.clip(d_local[1], -limits.max_lateral, limits.max_lateral))
     if lat * sgn < 0:  # sideways toward the stance foot: only the other foot can lead
         lat = 0.0
@@ -119,8 +126,10 @@ def plan_footsteps(left: Foothold, right: Foothold, target, heading: float | Non
     steps: list[Foothold] = []
     arrived_once = False
     for _ in range(max_steps):
-        step, arrived = next_footstep(stance, target, heading, limits)
+        swing_foot = left if stance.side == "right" else right
+        step, arrived = next_footstep(stance, target, heading, limits, swing_yaw=swing_foot.yaw)
         steps.append(step)
+        left, right = (step, right) if step.side == "left" else (left, step)
         stance = step
         if arrived:
             if arrived_once:

@@ -104,6 +104,8 @@ class WalkParams:
     # a step that travels farther but turns more than ``short_step_turn`` has at most this single support (None: the
     # nominal one; straight steps, and so the straight walks pushed, keep theirs)
     turn_step_ss_time: float | None = 0.65  # s (random 0.282 → 0.286 m/s; 0.60: 19/20)
+    turn_ds_time: float | None = None  # s, the double support after a step turning more than ``short_step_turn``
+    # (None: the timing's)
     # the stop: a closing step (the one after the step that arrives) that would move its foot less than
     # ``final_skip_travel`` and turn it less than ``final_skip_turn`` is not taken; the robot stands on the feet as
     # they are (0: always taken; its full single support is ≈ 0.8 s of a trial)
@@ -156,6 +158,8 @@ class WalkParams:
     # whole-body yaw acceleration (and the stance hip yaw's torque, which saturates at 190 N·m in 1.2 rad steps)
     # scales with 1 / (1 − 2m)²
     pelvis_yaw_lift: float | None = None
+    pelvis_yaw_smooth: bool = False  # the pelvis yaw through the feet's mean yaws at the double supports' middles
+    # by Catmull–Rom cubics (:meth:`WalkingController._smooth_yaw`): a steady turning rate across the steps
     swing_yaw_lift: float | None = None  # the swing foot's yaw turns over [m, 1 − m] of its swing (None: as its
     # horizontal motion, the timing's ``lift_fraction``)
     swing_inertia_ff: float = 1.0  # swing leg feedforward M_leg q̈_d for the planned sole acceleration (0: off)

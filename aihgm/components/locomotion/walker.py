@@ -151,6 +151,8 @@ class WalkingController:
         self._approach_yaw = None  # the amputee's held approach heading (``amputee_approach``), set when within reach
         self._crab = 0.0  # the amputee's crab angle estimate (``amputee_crab``), rad, positive: walking right of yaw
         self._crab_mid = None  # the feet's midpoint and mean yaw at the foot's last landing
+        self._yaw_land = None  # the last landing's time, and the pelvis yaw's knots (``pelvis_yaw_smooth``)
+        self._yaw_prev = self._yaw_next = None
         self.impulse = ImpulseObserver(self.kin.mass, params.period, params.recover_impulse_window,
                                        params.recover_impulse)  # (for ``recover_push_wait``)
 
@@ -347,7 +349,7 @@ class WalkingController:
             if p.slope_max_forward is not None and normals[stance_side][2] < np.cos(p.sole_admittance_deadband):
                 lim_k = replace(lim_k, max_forward=min(lim_k.max_forward, p.slope_max_forward))  # shorter on a slope
             hold = self._foothold_of(feet, stance_side)
-            nxt, arrived = next_footstep(hold, *self._goal(hold, lim_k))
+            nxt, arrived = next_footstep(hold, *self._goal(hold, lim_k), swing_yaw=float(feet[other(stance_side)][3]))
             swing = nxt.side
             start = feet[swing].copy()
             n = normals[stance_side]  # the ground is taken to continue in the stance foot's plane
@@ -369,6 +371,8 @@ class WalkingController:
                 ss = p.short_step_ss_time  # a step turning in place: no momentum to catch, the swing is short
             elif p.turn_step_ss_time and not fast and turn > p.short_step_turn:
                 ss = min(ss, p.turn_step_ss_time)  # a step turning while it travels
+            if p.turn_ds_time is not None and not fast and turn > p.short_step_turn and stance_side not in self.stump:
+                ds = p.turn_ds_time  # the double support after a turning step
             if p.slope_ss_time is not None and not fast and normals[stance_side][2] < np.cos(p.slope_tilt):
                 ss = p.slope_ss_time  # a step from a sole on a slope
             zmp_end = None
@@ -459,6 +463,7 @@ class WalkingController:
         return tilt_matrix(self.normal[side]) @ yaw_matrix(self.feet[side][3])
 
     def _touchdown(self, step: gait.Step, replan: bool = True) -> None:
+        self._yaw_land = self.time
         # the plan lives in the estimator's frame: both feet where leg odometry puts them now (the landed foot's
         # real landing error, the stance foot's slip), so the CoM reference and its estimate compare like with like
         if self.p.measured_feet:
@@ -833,6 +838,8 @@ class WalkingController:
         if swing is not None and p.pelvis_yaw_lift is not None and not swing.airborne and len(yaws) == 2:
             yaws[self.sides.index(swing.side)] = gait.swing_yaw(swing, t, p.pelvis_yaw_lift)
         yaw = float(yaws[0] + wrap(yaws[1] - yaws[0]) / 2) if len(yaws) == 2 else float(yaws[0])
+        if p.pelvis_yaw_smooth and len(yaws) == 2:
+            yaw = self._smooth_yaw(t, yaw)
         ground = float(np.mean([self.feet[s][2] for s in SIDES]))
         R_pelvis = yaw_matrix(yaw)
         if self.stump and p.amputee_roll_gain and st is not None:  # roll against the measured roll
@@ -870,6 +877,47 @@ class WalkingController:
             tau += p.swing_inertia_ff * self._swing_inertia(swing, t)
         kd = self.kd_swing[swing.side] if swing is not None else self.kd
         return JointCommand(q=q, dq=dq, tau=tau, kp=self.kp, kd=kd, period=p.period)
+
+    def _yaw_knots(self) -> list[tuple[float, float]]:
+        """The plan's pelvis yaw knots (τ_k, ψ_k): ψ_k the feet's mean yaw in the double support before step k, at its
+        middle τ_k, and after the last step at half the final weight shift."""
+        tm = self.p.timing
+        yaw = {s: float(self.feet[s][3]) for s in SIDES}
+        knots, land = [], self._yaw_land
+        for st in self.steps:
+            yaw[st.side] = float(st.start[3]) if st.start is not None else yaw[st.side]
+            tau = (land + st.t_lift) / 2 if land is not None and land < st.t_lift else st.t_lift - tm.ds_time / 2
+            knots.append((tau, yaw["left"] + wrap(yaw["right"] - yaw["left"]) / 2))
+            yaw[st.side] = float(st.end[3])
+            land = st.t_land
+        if land is not None:
+            knots.append((land + tm.end_time / 2, yaw["left"] + wrap(yaw["right"] - yaw["left"]) / 2))
+        return knots
+
+    def _smooth_yaw(self, t: float, mean: float) -> float:
+        """The pelvis yaw through the plan's knots (:meth:`_yaw_knots`) by cubic Hermite segments, each knot's slope
+        the mean of its two secants (Catmull–Rom; 0 at the last), so a run of turning steps turns the body at a steady
+        rate instead of 0.6 rad within each swing (``pelvis_yaw_smooth``). Standing: the feet's mean ``mean``."""
+        if self.mode != "walk":
+            self._yaw_prev = self._yaw_next = None
+            return mean
+        if self._yaw_prev is None:
+            self._yaw_prev = (t, mean, 0.0)
+        if self._yaw_next is not None and t >= self._yaw_next[0]:
+            self._yaw_prev = self._yaw_next
+        ta, pa, va = self._yaw_prev
+        knots = [(tau, pa + wrap(psi - pa)) for tau, psi in self._yaw_knots() if tau > ta + 1e-6]
+        if not knots:
+            if self._yaw_next is None or t >= self._yaw_next[0]:
+                return mean
+            knots = [(self._yaw_next[0], pa + wrap(mean - pa))]
+        tb, pb = knots[0]
+        vb = 0.0 if len(knots) == 1 else 0.5 * ((pb - pa) / (tb - ta) + (knots[1][1] - pb) / (knots[1][0] - tb))
+        self._yaw_next = (tb, pb, vb)
+        h = tb - ta
+        u = min(max((t - ta) / h, 0.0), 1.0)
+        return float((2 * u**3 - 3 * u**2 + 1) * pa + (u**3 - 2 * u**2 + u) * h * va + (-2 * u**3 + 3 * u**2) * pb
+                     + (u**3 - u**2) * h * vb)
 
     def _zmp_split(self, swing) -> tuple[dict, dict]:
         """The preview's ZMP split between the loaded feet: each foot's share of the weight and its centre of pressure
