@@ -1,12 +1,14 @@
 """The walking controller's pieces: footstep plan geometry, LIPM/DCM plan, swing, leg IK, base estimator."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
 from aihgm.body.valkyrie_table import NOMINAL_POSE
 from aihgm.components.locomotion import com_plan as cp
-from aihgm.components.locomotion.footsteps import Foothold, StepLimits, plan_footsteps, rot, wrap
+from aihgm.components.locomotion.footsteps import Foothold, StepLimits, next_footstep, plan_footsteps, rot, wrap
 from aihgm.components.locomotion.leg_ik import SIDES, LegIK, RobotKinematics, yaw_matrix
 from aihgm.body import JOINT_NAMES
 
@@ -825,3 +827,36 @@ def test_slope_limit_shortens_a_step_planned_on_level_ground_once_its_stance_sol
     for case in ("level", "late"):
         end, before, _, count = results[case]
         assert np.allclose(end, before) and count == 0
+
+
+def test_pelvis_and_swing_yaw_windows_spread_the_turn_over_the_swing():
+    """``swing_yaw``/``yaw_fraction``: with m = 0 the yaw starts turning at the lift (where the foot's own yaw, over
+    [0.15, 0.85], has not), reaches the same end, and its peak rate is 0.7 × the foot's; None keeps the foot's."""
+    st = gait.Step("left", np.array([0.0, 0.13, 0.0, 0.0]), np.array([0.1, 0.2, 0.0, 1.3]), np.zeros(2), 1.0, 1.55)
+    ts = np.linspace(1.0, 1.55, 1101)
+    foot = np.array([gait.swing_pose(st, t, 0.07)[3] for t in ts])
+    same = np.array([gait.swing_pose(st, t, 0.07, 0.15, None)[3] for t in ts])
+    spread = np.array([gait.swing_yaw(st, t, 0.0) for t in ts])
+    np.testing.assert_array_equal(foot, same)
+    np.testing.assert_allclose(np.array([gait.swing_yaw(st, t, 0.15) for t in ts]), foot, atol=1e-12)
+    np.testing.assert_allclose(np.array([gait.swing_pose(st, t, 0.07, 0.15, 0.0)[3] for t in ts]), spread, atol=1e-12)
+    assert spread[0] == pytest.approx(0.0) and spread[-1] == pytest.approx(1.3)
+    k = np.searchsorted(ts, 1.0 + 0.1 * 0.55)
+    assert foot[k] == pytest.approx(0.0) and spread[k] > 0.01
+    assert np.max(np.diff(spread)) == pytest.approx(0.7 * np.max(np.diff(foot)), rel=0.02)
+
+
+def test_turn_travel_gain_shortens_a_step_whose_foot_turns_a_lot():
+    """``turn_travel_gain``: the advance of a step whose swing foot turns θ is at most max_forward · cos²(kθ); off
+    (0) or without the swing foot's yaw, the step is as before."""
+    stance = Foothold("right", 0.0, -0.13, 0.6)
+    target = np.array([3.0 * np.cos(0.8), 3.0 * np.sin(0.8)])
+    lim = StepLimits(max_forward=0.40, max_turn_out=0.8, max_turn_in=0.5)
+    base, _ = next_footstep(stance, target, None, lim, swing_yaw=-0.5)
+    none, _ = next_footstep(stance, target, None, replace(lim, turn_travel_gain=0.5))
+    cut, _ = next_footstep(stance, target, None, replace(lim, turn_travel_gain=0.5), swing_yaw=-0.5)
+    assert (base.x, base.y, base.yaw) == (none.x, none.y, none.yaw)
+    centre = stance.xy + rot(stance.yaw) @ np.array([0.0, lim.width / 2])
+    adv = lambda f: (rot(f.yaw).T @ (f.xy - centre))[0]  # noqa: E731
+    theta = abs(wrap(cut.yaw + 0.5))
+    assert adv(base) > adv(cut) == pytest.approx(min(adv(base), 0.40 * np.cos(0.5 * theta) ** 2))

@@ -43,7 +43,8 @@ class StepLimits:
     arrive_distance: float = 0.06  # m: close enough to put the feet together
     arrive_heading: float = 0.08  # rad
     # the turn-to-walk transition: a step whose swing foot turns by θ (from its own yaw before the step) advances at
-    # most max_forward · cos²(min(π/2, k θ)), k = ``turn_travel_gain`` (0: off; needs the swing foot's yaw)
+    # most max_forward · cos²(min(π/2, k θ)), k = ``turn_travel_gain`` (0: off; needs the swing foot's yaw; with the
+    # fast gait and turns 0.8 / 0.5: k 0.5 20/20 at 0.346 m/s, 0.35 20/20 at 0.358, 0.25 19/20 at 0.367, slower)
     turn_travel_gain: float = 0.0
 
 

@@ -105,7 +105,7 @@ class WalkParams:
     # nominal one; straight steps, and so the straight walks pushed, keep theirs)
     turn_step_ss_time: float | None = 0.65  # s (random 0.282 → 0.286 m/s; 0.60: 19/20)
     turn_ds_time: float | None = None  # s, the double support after a step turning more than ``short_step_turn``
-    # (None: the timing's)
+    # (None: the timing's; 0.10 s with the turning terms above: 19/20 at 0.364, no faster)
     # the stop: a closing step (the one after the step that arrives) that would move its foot less than
     # ``final_skip_travel`` and turn it less than ``final_skip_turn`` is not taken; the robot stands on the feet as
     # they are (0: always taken; its full single support is ≈ 0.8 s of a trial)
@@ -153,15 +153,20 @@ class WalkParams:
     # normal swings read up to ~190 N, a shin or toe shoving a 5 kg box 300–500 N)
     swing_block_land_time: float = 0.3  # s, a blocked swing lands this soon, where it is
     swing_block_no_later: bool = False  # ... but no later than planned (a fast catch swing's inertia reads > 400 N)
-    # the pelvis yaw is the mean of the feet's yaws, the swing foot's taken with its yaw turning over [m, 1 − m] of
-    # the swing, m = ``pelvis_yaw_lift`` (None: the foot's own, the timing's ``lift_fraction``): a turning step's
-    # whole-body yaw acceleration (and the stance hip yaw's torque, which saturates at 190 N·m in 1.2 rad steps)
-    # scales with 1 / (1 − 2m)²
+    # turning (measured with the fast gait G of ``walk_notes.md``, "Turning, round 9"): the pelvis yaw is the mean of
+    # the feet's yaws, the swing foot's taken with its yaw turning over [m, 1 − m] of the swing, m =
+    # ``pelvis_yaw_lift`` (None: the foot's own, the timing's ``lift_fraction``): the whole-body yaw acceleration, and
+    # the stance hip yaw's torque, scale with 1 / (1 − 2m)² (steps turning the foot 1.2 rad saturated both hip yaws
+    # and the torso yaw at 190 N·m, the measured hip yaw overshooting its command by 0.15 rad toward the toe-in
+    # limit; m = 0: none saturate). G with turns 0.8 / 0.4 rad 17 → 18/20 (the two falls at the stop), 0.8 / 0.5
+    # 20/20 at 0.371 m/s, but partial autonomy 6/10 (2/10 without)
     pelvis_yaw_lift: float | None = None
     pelvis_yaw_smooth: bool = False  # the pelvis yaw through the feet's mean yaws at the double supports' middles
-    # by Catmull–Rom cubics (:meth:`WalkingController._smooth_yaw`): a steady turning rate across the steps
+    # by Catmull–Rom cubics (:meth:`WalkingController._smooth_yaw`): a steady turning rate across the steps (G, 0.8 /
+    # 0.5: 17/20 at 0.346; with ``swing_yaw_lift`` 0 19/20 at 0.364, and short steps 0.45 s 17/20)
     swing_yaw_lift: float | None = None  # the swing foot's yaw turns over [m, 1 − m] of its swing (None: as its
-    # horizontal motion, the timing's ``lift_fraction``)
+    # horizontal motion, the timing's ``lift_fraction``); with ``pelvis_yaw_lift`` 0 and turns 0.8 / 0.5, m = 0:
+    # random 19/20 at 0.376, partial autonomy 9/10 (6/10 without), held-out random 20–39 20/20 at 0.356
     swing_inertia_ff: float = 1.0  # swing leg feedforward M_leg q̈_d for the planned sole acceleration (0: off)
     swing_from_estimate: bool = True  # swing leg IK from the estimated pelvis pose
     measured_feet: bool = True  # re-anchor the footholds on the estimator's feet at each touchdown

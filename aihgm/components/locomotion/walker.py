@@ -667,7 +667,8 @@ class WalkingController:
         """The swing foot's F/T feels a horizontal push mid-swing (it ran into something): it lands where it is now
         within ``swing_block_land_time`` instead of shoving on, and the steps after it are re-planned from there."""
         p, t = self.p, self.time
-        here = gait.swing_pose(step, t, p.timing.swing_height, p.timing.lift_fraction, p.swing_yaw_lift)
+        here = gait.swing_pose(step, t, p.timing.swing_height, p.timing.lift_fraction,
+                                   self._yaw_fraction(step))
         end = step.end.copy()
         end[:2] = here[:2]
         t_land = t + p.swing_block_land_time
@@ -822,7 +823,8 @@ class WalkingController:
         swing = self.steps[0] if (self.steps and self.steps[0].t_lift < t < self.steps[0].t_land) else None
         for s in self.sides:
             if swing is not None and s == swing.side:
-                pose = gait.swing_pose(swing, t, p.timing.swing_height, p.timing.lift_fraction, p.swing_yaw_lift)
+                pose = gait.swing_pose(swing, t, p.timing.swing_height, p.timing.lift_fraction,
+                                        self._yaw_fraction(swing))
                 phase = min(max((t - swing.t_lift) / (swing.t_land - swing.t_lift), 0.0), 1.0)
                 n0 = swing.normal_start if swing.normal_start is not None else np.array([0.0, 0.0, 1.0])
                 n1 = swing.normal_end if swing.normal_end is not None else np.array([0.0, 0.0, 1.0])
@@ -835,7 +837,8 @@ class WalkingController:
                 R_sole = R_sole @ rpy_matrix(self.sole_tilt[s][0], self.sole_tilt[s][1], 0.0)
             soles[s] = (pose[:3], R_sole)
             yaws.append(pose[3])
-        if swing is not None and p.pelvis_yaw_lift is not None and not swing.airborne and len(yaws) == 2:
+        if swing is not None and p.pelvis_yaw_lift is not None and not swing.airborne and len(yaws) == 2 and \
+                self._turning(swing):
             yaws[self.sides.index(swing.side)] = gait.swing_yaw(swing, t, p.pelvis_yaw_lift)
         yaw = float(yaws[0] + wrap(yaws[1] - yaws[0]) / 2) if len(yaws) == 2 else float(yaws[0])
         if p.pelvis_yaw_smooth and len(yaws) == 2:
@@ -877,6 +880,14 @@ class WalkingController:
             tau += p.swing_inertia_ff * self._swing_inertia(swing, t)
         kd = self.kd_swing[swing.side] if swing is not None else self.kd
         return JointCommand(q=q, dq=dq, tau=tau, kp=self.kp, kd=kd, period=p.period)
+
+    def _turning(self, step: gait.Step) -> bool:
+        """Whether ``step`` turns its foot more than ``short_step_turn`` (the turning terms act on such steps only)."""
+        return abs(wrap(step.end[3] - step.start[3])) > self.p.short_step_turn
+
+    def _yaw_fraction(self, step: gait.Step) -> float | None:
+        """The swing foot's yaw window (``swing_yaw_lift``) for a turning step; None: its horizontal motion's."""
+        return self.p.swing_yaw_lift if self.p.swing_yaw_lift is not None and self._turning(step) else None
 
     def _yaw_knots(self) -> list[tuple[float, float]]:
         """The plan's pelvis yaw knots (τ_k, ψ_k): ψ_k the feet's mean yaw in the double support before step k, at its
@@ -959,7 +970,8 @@ class WalkingController:
         q̈ = J_leg⁻¹ (a, α) with the sole acceleration from the swing trajectory by central differences."""
         p, kin, m, d = self.p, self.kin, self.kin.model, self.kin.data
         h = 0.01
-        poses = [gait.swing_pose(swing, t + k * h, p.timing.swing_height, p.timing.lift_fraction, p.swing_yaw_lift)
+        m_yaw = self._yaw_fraction(swing)
+        poses = [gait.swing_pose(swing, t + k * h, p.timing.swing_height, p.timing.lift_fraction, m_yaw)
                  for k in (-1, 0, 1)]
         acc = (poses[2] - 2 * poses[1] + poses[0]) / h**2
         q = self.leg_ik.q if p.swing_from_estimate else self.ik.q
