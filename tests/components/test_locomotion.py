@@ -860,3 +860,19 @@ def test_turn_travel_gain_shortens_a_step_whose_foot_turns_a_lot():
     adv = lambda f: (rot(f.yaw).T @ (f.xy - centre))[0]  # noqa: E731
     theta = abs(wrap(cut.yaw + 0.5))
     assert adv(base) > adv(cut) == pytest.approx(min(adv(base), 0.40 * np.cos(0.5 * theta) ** 2))
+
+
+@pytest.mark.parametrize("direction", [1.0, -1.0])
+def test_recover_clip_turn_bounds_the_catch_steps_own_turn(direction):
+    """``recover_clip_turn``: the re-aimed step turns from its stance foot at most ``recover_max_turn`` (out toward the
+    swing side, in toward the stance); off, it keeps its planned yaw."""
+    yaws = {}
+    for clip in (False, True):
+        w, step, st, prop = _walker_in_single_support(push_velocity=(0.3, 0.0), recover_clip_turn=clip)
+        stance = w.feet[other_side(step.side)]
+        sgn = 1.0 if step.side == "left" else -1.0
+        w.steps[0].end[3] = stance[3] + direction * sgn * 1.0
+        w._recover(prop, st, np.sqrt(9.81 / w.com_height))
+        yaws[clip] = wrap(w.steps[0].end[3] - stance[3])
+    assert yaws[False] == pytest.approx(direction * sgn * 1.0)
+    assert yaws[True] == pytest.approx(direction * sgn * (0.40 if direction > 0 else 0.20))

@@ -47,6 +47,9 @@ class WalkParams:
     recover_again_time: float | None = 0.25  # s: a re-aimed step is re-aimed again only while at least this long
     # remains to its landing (a second re-aim late in a fast swing asks more than the leg can do; None: any time)
     recover_max_turn: tuple | None = (0.40, 0.20)  # rad (out, in): those steps turn no more (None: as ``limits``)
+    recover_clip_turn: bool = False  # ... nor the re-aimed step itself, from its stance foot (off: it keeps its
+    # planned yaw; a catch inheriting a 1.3 rad turn drove the hip yaw onto its limit: with G, turns 0.8 / 0.5 and
+    # the yaw windows below partial autonomy 0–19 16 → 18/20, random 20/20 at 0.375 either way)
     # external-impulse observer: the horizontal momentum change less the measured ground reaction's impulse over the
     # last ``recover_impulse_window`` s, J = m (ċ(t) − ċ(t − W)) − ∫ Σ_feet R_sole f_sole dt (trapezoid over the ticks),
     # is what pushed the robot from outside (walking: ≤ 41 N·s at 0.30 m steps, p99 19; a 66.7 N·s push reads 70–110).

@@ -551,6 +551,10 @@ class WalkingController:
         local[1] = sgn * np.clip(sgn * local[1], p.reach_width_min, p.reach_width_max)
         end = step.end.copy()
         end[:2] = f[:2] + rot(f[3]) @ local
+        if p.recover_clip_turn and p.recover_max_turn:  # the catch turns no more than ``recover_max_turn``
+            d = wrap(end[3] - f[3])
+            lim = p.recover_max_turn[0] if d * sgn >= 0 else p.recover_max_turn[1]
+            end[3] = f[3] + float(np.clip(d, -lim, lim))
         n = self._ground_normal(stance)  # on a slope the re-aimed foothold's height is on the stance foot's plane
         if n[2] < 1.0:
             end[2] = plane_height(f, n, end[0], end[1])
