@@ -1,12 +1,14 @@
 """The walking controller's pieces: footstep plan geometry, LIPM/DCM plan, swing, leg IK, base estimator."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
 from aihgm.body.valkyrie_table import NOMINAL_POSE
 from aihgm.components.locomotion import com_plan as cp
-from aihgm.components.locomotion.footsteps import Foothold, StepLimits, plan_footsteps, rot, wrap
+from aihgm.components.locomotion.footsteps import Foothold, StepLimits, next_footstep, plan_footsteps, rot, wrap
 from aihgm.components.locomotion.leg_ik import SIDES, LegIK, RobotKinematics, yaw_matrix
 from aihgm.body import JOINT_NAMES
 
@@ -843,3 +845,36 @@ def test_double_support_after_a_landing_follows_the_dcm():
     assert lift == planned > now + 0.1  # the DCM behind the new stance foot: the double support as planned
     lift, planned, now = lifts[2.0]
     assert lift == pytest.approx(now + 0.02) and planned > now + 0.1
+
+
+def test_pelvis_and_swing_yaw_windows_spread_the_turn_over_the_swing():
+    """``swing_yaw``/``yaw_fraction``: with m = 0 the yaw starts turning at the lift (where the foot's own yaw, over
+    [0.15, 0.85], has not), reaches the same end, and its peak rate is 0.7 × the foot's; None keeps the foot's."""
+    st = gait.Step("left", np.array([0.0, 0.13, 0.0, 0.0]), np.array([0.1, 0.2, 0.0, 1.3]), np.zeros(2), 1.0, 1.55)
+    ts = np.linspace(1.0, 1.55, 1101)
+    foot = np.array([gait.swing_pose(st, t, 0.07)[3] for t in ts])
+    same = np.array([gait.swing_pose(st, t, 0.07, 0.15, None)[3] for t in ts])
+    spread = np.array([gait.swing_yaw(st, t, 0.0) for t in ts])
+    np.testing.assert_array_equal(foot, same)
+    np.testing.assert_allclose(np.array([gait.swing_yaw(st, t, 0.15) for t in ts]), foot, atol=1e-12)
+    np.testing.assert_allclose(np.array([gait.swing_pose(st, t, 0.07, 0.15, 0.0)[3] for t in ts]), spread, atol=1e-12)
+    assert spread[0] == pytest.approx(0.0) and spread[-1] == pytest.approx(1.3)
+    k = np.searchsorted(ts, 1.0 + 0.1 * 0.55)
+    assert foot[k] == pytest.approx(0.0) and spread[k] > 0.01
+    assert np.max(np.diff(spread)) == pytest.approx(0.7 * np.max(np.diff(foot)), rel=0.02)
+
+
+@pytest.mark.parametrize("direction", [1.0, -1.0])
+def test_recover_clip_turn_bounds_the_catch_steps_own_turn(direction):
+    """``recover_clip_turn``: the re-aimed step turns from its stance foot at most ``recover_max_turn`` (out toward the
+    swing side, in toward the stance); off, it keeps its planned yaw."""
+    yaws = {}
+    for clip in (False, True):
+        w, step, st, prop = _walker_in_single_support(push_velocity=(0.3, 0.0), recover_clip_turn=clip)
+        stance = w.feet[other_side(step.side)]
+        sgn = 1.0 if step.side == "left" else -1.0
+        w.steps[0].end[3] = stance[3] + direction * sgn * 1.0
+        w._recover(prop, st, np.sqrt(9.81 / w.com_height))
+        yaws[clip] = wrap(w.steps[0].end[3] - stance[3])
+    assert yaws[False] == pytest.approx(direction * sgn * 1.0)
+    assert yaws[True] == pytest.approx(direction * sgn * (0.40 if direction > 0 else 0.20))

@@ -57,6 +57,9 @@ class WalkParams:
     recover_again_time: float | None = 0.25  # s: a re-aimed step is re-aimed again only while at least this long
     # remains to its landing (a second re-aim late in a fast swing asks more than the leg can do; None: any time)
     recover_max_turn: tuple | None = (0.40, 0.20)  # rad (out, in): those steps turn no more (None: as ``limits``)
+    recover_clip_turn: bool = False  # ... nor the re-aimed step itself, from its stance foot (off: it keeps its
+    # planned yaw; a catch inheriting a 1.3 rad turn drove the hip yaw onto its limit: with G, turns 0.8 / 0.5 and
+    # the yaw windows below partial autonomy 0–19 16 → 18/20, random 20/20 at 0.375 either way)
     # external-impulse observer: the horizontal momentum change less the measured ground reaction's impulse over the
     # last ``recover_impulse_window`` s, J = m (ċ(t) − ċ(t − W)) − ∫ Σ_feet R_sole f_sole dt (trapezoid over the ticks),
     # is what pushed the robot from outside (walking: ≤ 41 N·s at 0.30 m steps, p99 19; a 66.7 N·s push reads 70–110).
@@ -161,6 +164,17 @@ class WalkParams:
     # normal swings read up to ~190 N, a shin or toe shoving a 5 kg box 300–500 N)
     swing_block_land_time: float = 0.3  # s, a blocked swing lands this soon, where it is
     swing_block_no_later: bool = False  # ... but no later than planned (a fast catch swing's inertia reads > 400 N)
+    # turning (measured with the fast gait G of ``walk_notes.md``, "Turning, round 9"): the pelvis yaw is the mean of
+    # the feet's yaws, the swing foot's taken with its yaw turning over [m, 1 − m] of the swing, m =
+    # ``pelvis_yaw_lift`` (None: the foot's own, the timing's ``lift_fraction``): the whole-body yaw acceleration, and
+    # the stance hip yaw's torque, scale with 1 / (1 − 2m)² (steps turning the foot 1.2 rad saturated both hip yaws
+    # and the torso yaw at 190 N·m, the measured hip yaw overshooting its command by 0.15 rad toward the toe-in
+    # limit; m = 0: none saturate). G with turns 0.8 / 0.4 rad 17 → 18/20 (the two falls at the stop), 0.8 / 0.5
+    # 20/20 at 0.371 m/s, but partial autonomy 6/10 (2/10 without)
+    pelvis_yaw_lift: float | None = None
+    swing_yaw_lift: float | None = None  # the swing foot's yaw turns over [m, 1 − m] of its swing (None: as its
+    # horizontal motion, the timing's ``lift_fraction``); with ``pelvis_yaw_lift`` 0 and turns 0.8 / 0.5, m = 0:
+    # random 19/20 at 0.376, partial autonomy 9/10 (6/10 without), held-out random 20–39 20/20 at 0.356
     swing_inertia_ff: float = 1.0  # swing leg feedforward M_leg q̈_d for the planned sole acceleration (0: off)
     swing_from_estimate: bool = True  # swing leg IK from the estimated pelvis pose
     measured_feet: bool = True  # re-anchor the footholds on the estimator's feet at each touchdown
