@@ -28,6 +28,7 @@ SUCCESS_RADIUS = 0.25  # m
 SETTLE_TIME = 1.0  # s standing at the target before the run ends
 ENCODER_NOISE = 1e-3  # rad
 DEFAULT_TARGET = (2.0, 0.0)
+GAITS = {"default": WalkParams, "fast": WalkParams.fast_gait}  # ``--gait`` (the fast one: less robust to pushes)
 
 
 def start_pose(seed: int) -> dict[str, float]:
@@ -127,7 +128,10 @@ def run(seed: int = 0, duration: float | None = None, perturbations=(), out_dir=
     tx, ty = parse_target(extra.get("target"))
     heading = extra.get("heading")
     hands = {side: parse_point(extra.get(side), side) for side in SIDES}
-    walk = WalkRun(seed, perturbations, hands=hands)
+    gait = extra.get("gait") or "default"
+    if gait not in GAITS:
+        raise ValueError(f"walk: --gait must be one of {sorted(GAITS)}, got {gait!r}")
+    walk = WalkRun(seed, perturbations, params=GAITS[gait](), hands=hands)
     sim, walker = walk.sim, walk.walker
     x0, y0, _ = walk.world.start
     distance = float(np.hypot(tx - x0, ty - y0))
@@ -163,7 +167,7 @@ def run(seed: int = 0, duration: float | None = None, perturbations=(), out_dir=
         path_speed_m_s=None if time_to_target is None else round(path / time_to_target, 3),
         steps=walker.steps_taken, step_adjustments=walker.recoveries, early_touchdowns=walker.early_touchdowns,
         blocked_swings=walker.blocked_swings, hand_error_m=walk.hand_errors() if walk.hands else None,
-        payload_known_kg=walk.payload_kg,
+        payload_known_kg=walk.payload_kg, gait=gait,
         joint_rate_hz=round(1.0 / sim.dt, 1), walker_rate_hz=round(1.0 / walker.p.period, 1))
 
 

@@ -104,3 +104,15 @@ def test_set_arms_names_only_upper_body_joints():
         run.walker.set_arms({"leftKneePitch": 0.3})
     with pytest.raises(KeyError, match="not an arm or torso joint"):
         run.walker.set_arms({"leftWrist": 0.3})
+
+
+def test_the_fast_gait_walks_faster_and_rejects_unknown_gaits(tmp_path):
+    """``--gait fast`` (:meth:`WalkParams.fast_gait`): the same 2 m walk, to success, in less time than the default."""
+    times = {}
+    for gait in ("default", "fast"):
+        summary = walk.run(seed=0, out_dir=str(tmp_path / gait), extra={"target": "2,0", "gait": gait})
+        assert summary["success"] and not summary["fell"] and summary["gait"] == gait
+        times[gait] = summary["time_to_target_s"]
+    assert times["fast"] < 0.9 * times["default"]
+    with pytest.raises(ValueError, match="gait"):
+        walk.run(seed=0, out_dir=str(tmp_path / "x"), extra={"target": "2,0", "gait": "sprint"})

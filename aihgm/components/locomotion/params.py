@@ -4,7 +4,7 @@ the base estimate's fusion, sole admittance and the amputee's gait, each with th
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from aihgm.components.locomotion import gait
 from aihgm.components.locomotion.footsteps import StepLimits
@@ -271,3 +271,18 @@ class WalkParams:
     amputee_stop_stagger: float = 0.15  # m
     amputee_stand_radius: float | None = 0.16  # m, standing, arrived within it (None: ``amputee_stop_radius``): the
     # approach's closing step, planned within ``amputee_approach_arrive`` of the target, lands a few cm off
+
+    @classmethod
+    def fast_gait(cls) -> "WalkParams":
+        """The fastest gait measured that meets every table count but speed ("E" in ``walk_notes.md``, stop 11): 0.40 m
+        steps with 0.65 s single support, turns of 0.8 / 0.5 rad per step with the whole-body yaw spread over the
+        swing, the momentum-corrected push trigger and its catch terms, and the slope's in-swing step limit. Table
+        seeds: random targets 20/20 at 0.375 m/s (defaults 0.289; held out 20–39 20/20 at 0.356), partial autonomy 9/10,
+        obstacles 9/10, the other groups 10/10; but the same push at nine phases (seeds 0–5) is caught 26/54 from
+        behind and 33/54 from the front, against 45 and 48 with the defaults: less robust, so not the default."""
+        p = cls()
+        return replace(p, recover_trigger_momentum=True, recover_min_lead=0.10, swing_block_no_later=True,
+                       recover_capture_omega=0.8, limits=replace(p.limits, max_forward=0.40, max_turn_out=0.8,
+                                                                 max_turn_in=0.5),
+                       timing=replace(p.timing, ss_time=0.65), slope_limit_phase=0.3, slope_ss_time=0.70,
+                       pelvis_yaw_lift=0.0, swing_yaw_lift=0.0, recover_clip_turn=True)
