@@ -831,20 +831,24 @@ def test_slope_limit_shortens_a_step_planned_on_level_ground_once_its_stance_sol
 
 def test_double_support_after_a_landing_follows_the_dcm():
     """``recover_ds_land_lead``: a landing with the DCM ahead of the landed sole lifts the next swing within
-    ``recover_ds_land_time``; with the DCM behind it, the next lift keeps its planned time."""
+    ``recover_ds_land_time``; with the DCM behind it, or (``recover_ds_land_catch_only``) a landing that is not a
+    catch's, the next lift keeps its planned time."""
     lifts = {}
-    for v in (0.3, 2.0):
-        w, step, st, prop = _walker_in_single_support(push_velocity=(v, 0.0), recover_ds_land_lead=0.0)
+    for v, catch_only in ((0.3, False), (2.0, False), (2.0, True)):
+        w, step, st, prop = _walker_in_single_support(push_velocity=(v, 0.0), recover_ds_land_lead=0.0,
+                                                      recover_ds_land_catch_only=catch_only)
         w.state = st
         w.feet[step.side] = step.end.copy()  # it has landed where planned
         w.time = step.t_land
         w.steps.pop(0)
         planned = w.steps[0].t_lift
-        lifts[v] = (w._lift_after_landing(step), planned, w.time)
-    lift, planned, now = lifts[0.3]
+        lifts[v, catch_only] = (w._lift_after_landing(step), planned, w.time)
+    lift, planned, now = lifts[0.3, False]
     assert lift == planned > now + 0.1  # the DCM behind the new stance foot: the double support as planned
-    lift, planned, now = lifts[2.0]
+    lift, planned, now = lifts[2.0, False]
     assert lift == pytest.approx(now + 0.02) and planned > now + 0.1
+    lift, planned, now = lifts[2.0, True]
+    assert lift == planned  # ``recover_ds_land_catch_only``: a nominal step's landing (no catch) keeps its timing
 
 
 def test_pelvis_and_swing_yaw_windows_spread_the_turn_over_the_swing():

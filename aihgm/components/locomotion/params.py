@@ -50,6 +50,9 @@ class WalkParams:
     # 33, obstacles 9/10, partial autonomy 10/10
     recover_ds_land_lead: float | None = None  # m
     recover_ds_land_time: float = 0.02  # s
+    recover_ds_land_catch_only: bool = False  # only at the landings of a catch and the quick steps after it (with
+    # the fast gait E and 0.02 m: push sweeps back 26 → 41/54, front 33 → 33, partial autonomy 0–9 9 → 10/10 (every
+    # landing: 7/10), 10–19 9 → 7/10, push front 10 → 9/10, random 20/20 at 0.375 as E; 0.0 m: partial autonomy 8/10)
     recover_steps: int = 2  # steps after the re-aimed one that keep the short timing
     recover_blank: int = 1  # ticks after a foot's contact onset in which no step adjustment fires: the landing impact
     # makes the kinematic CoM velocity spike (1.16 m/s estimated for 0.6 true), faking a push (0: off; with
@@ -274,15 +277,17 @@ class WalkParams:
 
     @classmethod
     def fast_gait(cls) -> "WalkParams":
-        """The fastest gait measured that meets every table count but speed ("E" in ``walk_notes.md``, stop 11): 0.40 m
+        """The fastest gait measured that meets every table count but speed ("H" in ``walk_notes.md``, stop 11): 0.40 m
         steps with 0.65 s single support, turns of 0.8 / 0.5 rad per step with the whole-body yaw spread over the
-        swing, the momentum-corrected push trigger and its catch terms, and the slope's in-swing step limit. Table
-        seeds: random targets 20/20 at 0.375 m/s (defaults 0.289; held out 20–39 20/20 at 0.356), partial autonomy 9/10,
-        obstacles 9/10, the other groups 10/10; but the same push at nine phases (seeds 0–5) is caught 26/54 from
-        behind and 33/54 from the front, against 45 and 48 with the defaults: less robust, so not the default."""
+        swing, the momentum-corrected push trigger and its catch terms, a double support that follows the DCM after
+        a catch, and the slope's in-swing step limit. Table seeds: random targets 20/20 at 0.375 m/s (defaults
+        0.289), push front 9/10, obstacles 9/10, the other groups 10/10 (partial autonomy seeds 10–19 7/10); the same
+        push at nine phases (seeds 0–5) is caught 41/54 from behind and 33/54 from the front, against 45 and 48 with
+        the defaults: less robust, so not the default."""
         p = cls()
         return replace(p, recover_trigger_momentum=True, recover_min_lead=0.10, swing_block_no_later=True,
                        recover_capture_omega=0.8, limits=replace(p.limits, max_forward=0.40, max_turn_out=0.8,
                                                                  max_turn_in=0.5),
                        timing=replace(p.timing, ss_time=0.65), slope_limit_phase=0.3, slope_ss_time=0.70,
-                       pelvis_yaw_lift=0.0, swing_yaw_lift=0.0, recover_clip_turn=True)
+                       pelvis_yaw_lift=0.0, swing_yaw_lift=0.0, recover_clip_turn=True,
+                       recover_ds_land_lead=0.02, recover_ds_land_catch_only=True)

@@ -497,7 +497,7 @@ class WalkingController:
         letting the DCM run on over the old one."""
         p, nxt = self.p, self.steps[0]
         if p.recover_ds_land_lead is None or step.side not in self.foot_sides or self.state is None or \
-                nxt.t_lift <= self.time:
+                nxt.t_lift <= self.time or (p.recover_ds_land_catch_only and not self.quick_left):
             return nxt.t_lift
         w = np.sqrt(GRAVITY / self.com_height)
         f = self.feet[step.side]
