@@ -2,7 +2,9 @@
 
 Resumable: each trial's result is written to the JSON as soon as it finishes; a rerun skips finished trials.
 
-    python paper/robustness/walk_table.py [--only GROUP] [--seeds N]
+    python paper/robustness/walk_table.py [--only GROUP] [--seeds N] [--gait fast]
+
+``--gait fast`` (:meth:`WalkParams.fast_gait`) writes walk_table_fast.json / .md instead.
 
 Groups: random targets (20 seeds, 1–5 m at any bearing), then walking 4 m under each perturbation (10 seeds):
 push from the front / back (push=100 at 3 s), incline 5°, glass 0.3, obstacles, right foot amputated; and partial
@@ -21,10 +23,15 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
 from aihgm.tasks.episode import FALL_PELVIS_HEIGHT, FALL_TILT  # noqa: E402
-from aihgm.tasks.walk import SETTLE_TIME, SUCCESS_RADIUS, WalkRun  # noqa: E402
+from aihgm.tasks.walk import GAITS, SETTLE_TIME, SUCCESS_RADIUS, WalkRun  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
-OUT_JSON, OUT_MD = HERE / "walk_table.json", HERE / "walk_table.md"
+
+
+def outputs(gait: str = "default") -> tuple[Path, Path]:
+    """The table's JSON (every trial) and Markdown for ``gait``."""
+    stem = "walk_table" if gait == "default" else f"walk_table_{gait}"
+    return HERE / f"{stem}.json", HERE / f"{stem}.md"
 
 GROUPS = {
     "random_targets": dict(seeds=20, need=19, speed=0.4, perturb=[], label="20 random targets 1–5 m, any bearing"),
@@ -73,9 +80,9 @@ def walk_to(run: WalkRun, target, duration: float) -> tuple[bool, float | None, 
     return fell is None and arrived is not None and error <= SUCCESS_RADIUS, arrived, fell, error
 
 
-def trial(group: str, seed: int) -> dict:
+def trial(group: str, seed: int, gait: str = "default") -> dict:
     spec = GROUPS[group]
-    run = WalkRun(seed, spec["perturb"])
+    run = WalkRun(seed, spec["perturb"], params=GAITS[gait]())
     sim, walker = run.sim, run.walker
     if group == "partial_autonomy":
         rng = np.random.default_rng(900 + seed)
@@ -110,9 +117,11 @@ def run_resumable(path: Path, jobs) -> dict:
     return results
 
 
-def write_md(results: dict) -> None:
-    lines = ["# Walking controller: robustness counts (issue 6)", "",
-             "Measured with `paper/robustness/walk_table.py`; every trial is in `walk_table.json`.", "",
+def write_md(results: dict, gait: str = "default") -> None:
+    out_json, out_md = outputs(gait)
+    command = "walk_table.py" + ("" if gait == "default" else f" --gait {gait}")
+    lines = [f"# Walking controller: robustness counts (issue 6), {gait} gait", "",
+             f"Measured with `paper/robustness/{command}`; every trial is in `{out_json.name}`.", "",
              "| condition | seeds run | successes | target | met | falls | mean speed of successes (m/s) |",
              "|---|---|---|---|---|---|---|"]
     for group, spec in GROUPS.items():
@@ -126,20 +135,22 @@ def write_md(results: dict) -> None:
         speed = f"{np.mean(speeds):.2f}" if speeds else "–"
         lines.append(f"| {spec['label']} | {len(rows)} | {ok} | {need} | {met} | {falls} | {speed} |")
     lines += ["", "How the controller works, what limits the conditions not met and what was tried: `walk_notes.md`."]
-    OUT_MD.write_text("\n".join(lines) + "\n")
+    out_md.write_text("\n".join(lines) + "\n")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--only", default=None, choices=list(GROUPS))
     parser.add_argument("--seeds", type=int, default=None, help="run only the first N seeds of each group")
+    parser.add_argument("--gait", default="default", choices=sorted(GAITS))
     args = parser.parse_args()
-    jobs = [(f"{group}/{seed}", lambda group=group, seed=seed: trial(group, seed))
+    out_json, out_md = outputs(args.gait)
+    jobs = [(f"{group}/{seed}", lambda group=group, seed=seed: trial(group, seed, args.gait))
             for group, spec in GROUPS.items() if not args.only or group == args.only
             for seed in range(spec["seeds"] if args.seeds is None else min(args.seeds, spec["seeds"]))]
-    results = run_resumable(OUT_JSON, jobs)
-    write_md(results)
-    print(OUT_MD.read_text())
+    results = run_resumable(out_json, jobs)
+    write_md(results, args.gait)
+    print(out_md.read_text())
 
 
 if __name__ == "__main__":
