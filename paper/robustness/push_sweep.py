@@ -26,9 +26,7 @@ SIDES = ("back", "front")
 
 
 def trial(gait: str, side: str, at: float, seed: int) -> dict:
-    walk_table.GROUPS["push_sweep"] = dict(seeds=len(SEEDS), need=0, perturb=[f"push=100,from={side},at={at}"],
-                                           label="push sweep")
-    result = walk_table.trial("push_sweep", seed, gait)
+    result = walk_table.trial(f"push_{side}", seed, gait, perturb=[f"push=100,from={side},at={at}"])
     return {"gait": gait, "side": side, "push_at_s": at, "seed": seed, "success": result["success"],
             "fell_at_s": result["fell_at_s"]}
 

@@ -33,6 +33,7 @@ def outputs(gait: str = "default") -> tuple[Path, Path]:
     stem = "walk_table" if gait == "default" else f"walk_table_{gait}"
     return HERE / f"{stem}.json", HERE / f"{stem}.md"
 
+
 GROUPS = {
     "random_targets": dict(seeds=20, need=19, speed=0.4, perturb=[], label="20 random targets 1–5 m, any bearing"),
     "push_front": dict(seeds=10, need=8, perturb=["push=100,from=front,at=3"], label="push 66.7 N·s from the front"),
@@ -80,9 +81,10 @@ def walk_to(run: WalkRun, target, duration: float) -> tuple[bool, float | None, 
     return fell is None and arrived is not None and error <= SUCCESS_RADIUS, arrived, fell, error
 
 
-def trial(group: str, seed: int, gait: str = "default") -> dict:
+def trial(group: str, seed: int, gait: str = "default", perturb: list[str] | None = None) -> dict:
+    """One trial of ``group`` with ``gait``; ``perturb`` replaces the group's perturbations (the push sweep)."""
     spec = GROUPS[group]
-    run = WalkRun(seed, spec["perturb"], params=GAITS[gait]())
+    run = WalkRun(seed, spec["perturb"] if perturb is None else perturb, params=GAITS[gait]())
     sim, walker = run.sim, run.walker
     if group == "partial_autonomy":
         rng = np.random.default_rng(900 + seed)

@@ -96,13 +96,12 @@ def swing_pose(step: Step, t: float, height: float, lift_fraction: float = 0.15,
     s = (t - step.t_lift) / T
     m = lift_fraction
     a, b = step.start, step.end
-    dyaw = (b[3] - a[3] + np.pi) % (2 * np.pi) - np.pi
     if step.airborne:  # a re-target: horizontal quintic from the current velocity, then the vertical landing
         top = max(a[2], b[2] + 0.5 * height)
         z = a[2] + minimum_jerk(s / 0.3)[0] * (top - a[2]) if s < 0.5 else \
             top + minimum_jerk((s - 0.5) / 0.5)[0] * (b[2] - top)
         p0 = np.array([a[0], a[1], 0.0])
-        p1 = np.array([b[0], b[1], dyaw])
+        p1 = np.array([b[0], b[1], (b[3] - a[3] + np.pi) % (2 * np.pi) - np.pi])  # the yaw the short way round
         v0 = np.zeros(3) if step.v0 is None else np.asarray(step.v0, float)
         th = (1 - m) * T
         tau = min(max(t - step.t_lift, 0.0), th)
@@ -115,8 +114,8 @@ def swing_pose(step: Step, t: float, height: float, lift_fraction: float = 0.15,
         z = a[2] + minimum_jerk(s / 0.45)[0] * (top - a[2])
     else:
         z = top + minimum_jerk((s - 0.55) / 0.45)[0] * (b[2] - top)
-    syaw = sh if yaw_fraction is None else minimum_jerk((s - yaw_fraction) / (1 - 2 * yaw_fraction))[0]
-    return np.array([a[0] + sh * (b[0] - a[0]), a[1] + sh * (b[1] - a[1]), z, a[3] + syaw * dyaw])
+    yaw = swing_yaw(step, t, m if yaw_fraction is None else yaw_fraction)
+    return np.array([a[0] + sh * (b[0] - a[0]), a[1] + sh * (b[1] - a[1]), z, yaw])
 
 
 def _quintic_coefficients(p0, v0, p1, T):
