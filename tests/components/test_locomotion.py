@@ -882,3 +882,19 @@ def test_recover_clip_turn_bounds_the_catch_steps_own_turn(direction):
         yaws[clip] = wrap(w.steps[0].end[3] - stance[3])
     assert yaws[False] == pytest.approx(direction * sgn * 1.0)
     assert yaws[True] == pytest.approx(direction * sgn * (0.40 if direction > 0 else 0.20))
+
+
+@pytest.mark.parametrize("closing", [0.35, None])
+def test_the_closing_step_has_its_own_single_support(closing):
+    """``closing_ss_time``: the step that brings the feet side by side at the target swings in that time; the steps
+    before it keep the nominal single support (None: the closing step too)."""
+    w, _, _, prop = _walker_in_single_support(closing_ss_time=closing)
+    w._init(prop)  # standing again, walking to a nearer target
+    w.set_target(1.5, 0.0)
+    w._begin_walking()
+    ss = [round(s.t_land - s.t_lift, 6) for s in w.steps]
+    nominal = w.p.timing.ss_time
+    assert w.final_planned and len(ss) >= 4
+    assert np.hypot(*(w.steps[-1].end[:2] - w.steps[-2].end[:2])) == pytest.approx(w.p.limits.width, abs=0.02)
+    assert ss[-1] == pytest.approx(nominal if closing is None else closing)
+    assert all(t == pytest.approx(nominal) for t in ss[1:-1])  # (the first step may be a short turning one)

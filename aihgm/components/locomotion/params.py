@@ -15,7 +15,8 @@ class WalkParams:
     period: float = 0.04  # s, the stability level's tick
     preview_dt: float = 0.01  # s, the preview controller's sample
     preview_time: float = 1.6  # s
-    timing: gait.Timing = field(default_factory=lambda: gait.Timing(end_time=0.1))  # (end 0.2: random 0.279 m/s)
+    # (end 0.2: random 0.279 m/s; 0.05 with ``closing_ss_time``: 0.295 → 0.296)
+    timing: gait.Timing = field(default_factory=lambda: gait.Timing(end_time=0.05))
     # turning 0.5 rad out / 0.3 in per step; the target is faced while farther than 0.4 m (side-stepping from 0.7 m
     # took up to 4 s at 0.06 m per step)
     limits: StepLimits = field(default_factory=lambda: StepLimits(max_forward=0.30, max_turn_out=0.50, max_turn_in=0.30,
@@ -125,6 +126,12 @@ class WalkParams:
     # they are (0: always taken; its full single support is ≈ 0.8 s of a trial)
     final_skip_travel: float = 0.22  # m (random 0.267 → 0.279 m/s; 0.26: 19/20)
     final_skip_turn: float = 0.1  # rad
+    # the closing step (the one that brings the feet side by side at the target, not on an amputee) has this single
+    # support (None: the nominal one): the plan brakes the CoM over the stance foot, no momentum is carried on.
+    # Table seeds (with ``timing.end_time`` 0.05): random targets 0.289 → 0.296 m/s (seeds 20–39 0.281 → 0.289), the
+    # other groups 10/10 as before, push sweeps 45 / 48 as before; 0.35 alone 0.295; the fast gait 0.375 → 0.382
+    # (0.45 s 0.378, 0.40 s 0.379; seeds 20–39 0.358 → 0.371)
+    closing_ss_time: float | None = 0.35  # s
     short_step_turn: float = 0.15  # rad
     # an early landing moves the rest of the timeline earlier, only for a step moving the foot at least this far
     # (a step turning in place keeps its timeline: shifting it each step grew a lateral CoM sway into falls)
@@ -280,10 +287,10 @@ class WalkParams:
         """The fastest gait measured that meets every table count but speed ("H" in ``walk_notes.md``, stop 11): 0.40 m
         steps with 0.65 s single support, turns of 0.8 / 0.5 rad per step with the whole-body yaw spread over the
         swing, the momentum-corrected push trigger and its catch terms, a double support that follows the DCM after
-        a catch, and the slope's in-swing step limit. Table seeds: random targets 20/20 at 0.375 m/s (defaults
-        0.289), push front 9/10, obstacles 9/10, the other groups 10/10 (partial autonomy seeds 10–19 7/10); the same
-        push at nine phases (seeds 0–5) is caught 41/54 from behind and 33/54 from the front, against 45 and 48 with
-        the defaults: less robust, so not the default."""
+        a catch, and the slope's in-swing step limit. Table seeds: random targets 20/20 at 0.382 m/s (defaults
+        0.296), push front 9/10, obstacles 9/10, partial autonomy 9/10, the other groups 10/10; the same push at nine
+        phases (seeds 0–5) is caught 41/54 from behind and 34/54 from the front, against 45 and 48 with the
+        defaults: less robust, so not the default."""
         p = cls()
         return replace(p, recover_trigger_momentum=True, recover_min_lead=0.10, swing_block_no_later=True,
                        recover_capture_omega=0.8, limits=replace(p.limits, max_forward=0.40, max_turn_out=0.8,

@@ -368,6 +368,8 @@ class WalkingController:
                 ss = p.short_step_ss_time  # a step turning in place: no momentum to catch, the swing is short
             elif p.turn_step_ss_time and not fast and turn > p.short_step_turn:
                 ss = min(ss, p.turn_step_ss_time)  # a step turning while it travels
+            if p.closing_ss_time is not None and not fast and arrived and arrived_once and not self.stump:
+                ss = p.closing_ss_time  # the closing step: the CoM already brakes over the stance foot
             if p.slope_ss_time is not None and not fast and normals[stance_side][2] < np.cos(p.slope_tilt):
                 ss = p.slope_ss_time  # a step from a sole on a slope
             zmp_end = None
