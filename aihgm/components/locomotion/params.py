@@ -288,9 +288,9 @@ class WalkParams:
         steps with 0.65 s single support, turns of 0.8 / 0.5 rad per step with the whole-body yaw spread over the
         swing, the momentum-corrected push trigger and its catch terms, a double support that follows the DCM after
         a catch, and the slope's in-swing step limit. Table seeds: random targets 20/20 at 0.382 m/s (defaults
-        0.296), push front 9/10, obstacles 9/10, partial autonomy 9/10, the other groups 10/10; the same push at nine
-        phases (seeds 0–5) is caught 41/54 from behind and 34/54 from the front, against 45 and 48 with the
-        defaults: less robust, so not the default."""
+        0.296), push front 9/10, obstacles 9/10, partial autonomy 9/10 (seeds 10–29 15/20, the defaults 20/20), the
+        other groups 10/10; the same push at nine phases (seeds 0–5) is caught 41/54 from behind and 34/54 from the
+        front, against 45 and 48 with the defaults: less robust, so not the default."""
         p = cls()
         return replace(p, recover_trigger_momentum=True, recover_min_lead=0.10, swing_block_no_later=True,
                        recover_capture_omega=0.8, limits=replace(p.limits, max_forward=0.40, max_turn_out=0.8,
