@@ -898,3 +898,42 @@ def test_the_closing_step_has_its_own_single_support(closing):
     assert np.hypot(*(w.steps[-1].end[:2] - w.steps[-2].end[:2])) == pytest.approx(w.p.limits.width, abs=0.02)
     assert ss[-1] == pytest.approx(nominal if closing is None else closing)
     assert all(t == pytest.approx(nominal) for t in ss[1:-1])  # (the first step may be a short turning one)
+
+
+@pytest.mark.parametrize("speed", [0.0, 0.4])
+def test_a_plan_made_while_walking_turns_less(speed):
+    """``turn_limits_moving``: planned while the estimated CoM moves faster than ``turn_moving_speed``, every step
+    of a turn toward a target behind turns its foot at most the moving limit; from standing, ``limits``."""
+    from types import SimpleNamespace
+
+    w, _, _, prop = _walker_in_single_support(turn_limits_moving=(0.2, 0.1))
+    w._init(prop)
+    w.set_target(-2.0, 0.3)  # behind, a little to the left
+    w.state = SimpleNamespace(com_velocity=np.array([speed, 0.0, 0.0]))  # the estimate's CoM velocity
+    w._begin_walking()
+    stance = {s: w.feet[s][3] for s in SIDES}
+    turns = []
+    for step in w.steps[:6]:  # each foot's yaw relative to the stance foot's when it swings
+        turns.append(abs(wrap(step.end[3] - stance[other_side(step.side)])))
+        stance[step.side] = step.end[3]
+    limit = 0.2 if speed > w.p.turn_moving_speed else w.p.limits.max_turn_out
+    assert max(turns) == pytest.approx(limit, abs=1e-6)
+
+
+def test_the_feedback_reads_the_momentum_corrected_dcm_only_while_no_catch_is_under_way():
+    """``dcm_feedback_momentum``: ξ + (L_y, −L_x) / (m h ω) while walking calmly; during a catch (and its quick
+    steps) the plain ξ = c + ċ/ω; off: the plain ξ always."""
+    w, _, st, _ = _walker_in_single_support(push_velocity=(0.2, 0.0), dcm_feedback_momentum=True)
+    om = np.sqrt(9.81 / w.com_height)
+    L = np.array([1.0, 8.0, 0.0])
+    w.est.angular_momentum = lambda: L
+    plain = st.com[:2] + st.com_velocity[:2] / om
+    corrected = plain + np.array([L[1], -L[0]]) / (w.kin.mass * w.com_height * om)
+    np.testing.assert_allclose(w._feedback_dcm(st, om), corrected)
+    w.quick_left = 2  # the quick steps after a catch
+    np.testing.assert_allclose(w._feedback_dcm(st, om), plain)
+    w.quick_left, w.recovering = 0, True
+    np.testing.assert_allclose(w._feedback_dcm(st, om), plain)
+    off, _, st_off, _ = _walker_in_single_support(push_velocity=(0.2, 0.0))
+    off.est.angular_momentum = lambda: L
+    np.testing.assert_allclose(off._feedback_dcm(st_off, om), plain)

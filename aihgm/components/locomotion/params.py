@@ -26,6 +26,13 @@ class WalkParams:
     gravity_ff: bool = True
     dcm_gain: float = 0.5  # commanded CoM shift per m of DCM error (estimate − reference)
     dcm_feedback_max: float = 0.03  # m, the DCM feedback's shift of the commanded CoM is clipped here
+    # the feedback's DCM gives back the CoM velocity that the centroidal angular momentum borrows (a fast swing leg),
+    # as the catch's ``recover_momentum``, while no catch is under way (a catch and its quick steps use the plain
+    # DCM): the plain DCM error of 0.45 m steps swings from +6–10 cm mid-swing to −4–8 cm at the landing, phase-locked,
+    # and the feedback fought it every step. With the fast gait (stop 13, ``walk_notes.md``; random targets on the
+    # table's seeds): 0.40 m steps 20/20 at 0.382 → 19/20 at 0.390 m/s, 0.45 m steps 17/20 at 0.350 → 20/20 at
+    # 0.405; corrected during catches too: push front 3/10 (0.40 m), 6/10 (0.45 m)
+    dcm_feedback_momentum: bool = False
     # capture-point step adjustment (push recovery): when the DCM error exceeds ``recover_threshold`` the CoM
     # reference restarts from the estimate, the swing (or next) step is re-aimed at where the DCM will be at its
     # touchdown (less the nominal offset), landing no later than ``recover_swing_left`` from now, and the steps
@@ -185,6 +192,13 @@ class WalkParams:
     swing_yaw_lift: float | None = None  # the swing foot's yaw turns over [m, 1 − m] of its swing (None: as its
     # horizontal motion, the timing's ``lift_fraction``); with ``pelvis_yaw_lift`` 0 and turns 0.8 / 0.5, m = 0:
     # random 19/20 at 0.376, partial autonomy 9/10 (6/10 without), held-out random 20–39 20/20 at 0.356
+    # turning while walking: a plan made while the estimated CoM moves faster than ``turn_moving_speed`` turns each
+    # step no more than ``turn_limits_moving`` (out, in rad; None: as ``limits``); from standing, ``limits`` (a target
+    # behind is turned to on the spot). With the fast gait's 0.45 m steps (0.8 / 0.5 rad from standing): partial
+    # autonomy seeds 0–19 15/20 → 18/20 at 0.25 m/s (0.15 m/s 20/20, 0.35 m/s 19/20; 0.6 / 0.4 rad 17/20), random
+    # targets 0–39 40/40 at 0.400 (0.15 m/s 0.393, 0.35 m/s 39/40 at 0.402)
+    turn_limits_moving: tuple | None = None
+    turn_moving_speed: float = 0.25  # m/s
     swing_inertia_ff: float = 1.0  # swing leg feedforward M_leg q̈_d for the planned sole acceleration (0: off)
     swing_from_estimate: bool = True  # swing leg IK from the estimated pelvis pose
     measured_feet: bool = True  # re-anchor the footholds on the estimator's feet at each touchdown
@@ -293,8 +307,9 @@ class WalkParams:
         front, against 45 and 48 with the defaults: less robust, so not the default."""
         p = cls()
         return replace(p, recover_trigger_momentum=True, recover_min_lead=0.10, swing_block_no_later=True,
-                       recover_capture_omega=0.8, limits=replace(p.limits, max_forward=0.40, max_turn_out=0.8,
+                       recover_capture_omega=0.8, limits=replace(p.limits, max_forward=0.45, max_turn_out=0.8,
                                                                  max_turn_in=0.5),
+                       dcm_feedback_momentum=True, turn_limits_moving=(0.5, 0.3),
                        timing=replace(p.timing, ss_time=0.65), slope_limit_phase=0.3, slope_ss_time=0.70,
                        pelvis_yaw_lift=0.0, swing_yaw_lift=0.0, recover_clip_turn=True,
                        recover_ds_land_lead=0.02, recover_ds_land_catch_only=True)

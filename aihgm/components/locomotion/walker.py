@@ -325,6 +325,10 @@ class WalkingController:
         ``first`` fixes the first step (a re-aimed recovery step); ``quick`` steps after it use the recovery timing.
         """
         p, tm, lim = self.p, self.p.timing, self.p.limits
+        if p.turn_limits_moving is not None and self.state is not None and \
+                np.hypot(*self.state.com_velocity[:2]) > p.turn_moving_speed:  # turning while walking: less
+            lim = replace(lim, max_turn_out=min(lim.max_turn_out, p.turn_limits_moving[0]),
+                          max_turn_in=min(lim.max_turn_in, p.turn_limits_moving[1]))
         self._planned_target = self.target.copy()
         feet = {s: self.feet[s].copy() for s in SIDES}
         normals = {s: self._ground_normal(s) for s in SIDES}
@@ -605,6 +609,12 @@ class WalkingController:
         """The CoM reference's DCM, c_ref + ċ_ref/ω (the preview controller's state)."""
         return self.pc.x[0] + self.pc.x[1] / w
 
+    def _feedback_dcm(self, st, w: float) -> np.ndarray:
+        """The DCM that the feedback on the commanded CoM compares with the reference: momentum-corrected
+        (``dcm_feedback_momentum``) while no catch is under way, else the plain ξ = c + ċ/ω."""
+        calm = not (self.recovering or self.quick_left)
+        return self._dcm(st, w, momentum=self.p.dcm_feedback_momentum and calm)
+
     def _dcm(self, st, w: float, momentum: bool) -> np.ndarray:
         """The estimated DCM ξ = c + ċ/ω; with ``momentum`` the CoM velocity that the centroidal angular momentum L
         borrows is given back, ξ + (L_y, −L_x) / (m h ω) (L from the estimator's last configuration and velocity)."""
@@ -866,7 +876,7 @@ class WalkingController:
         com_cmd = self.c.copy()
         if p.dcm_gain:
             w = np.sqrt(GRAVITY / self.com_height)
-            self.dcm_error = self._dcm(st, w, momentum=False) - self._reference_dcm(w)
+            self.dcm_error = self._feedback_dcm(st, w) - self._reference_dcm(w)
             gain = p.amputee_dcm_gain if (self.stump and self.mode == "walk" and p.amputee_dcm_gain is not None) \
                 else p.dcm_gain
             shift = gain * self.dcm_error
