@@ -937,3 +937,25 @@ def test_the_feedback_reads_the_momentum_corrected_dcm_only_while_no_catch_is_un
     off, _, st_off, _ = _walker_in_single_support(push_velocity=(0.2, 0.0))
     off.est.angular_momentum = lambda: L
     np.testing.assert_allclose(off._feedback_dcm(st_off, om), plain)
+
+
+@pytest.mark.parametrize("short", [None, 0.12])
+def test_the_quick_steps_after_a_catch_step_no_longer_than_recover_max_forward(short):
+    """``recover_max_forward``: the ``recover_steps`` steps re-planned after a catch advance the walking centre (half
+    the width beside the stance foot) at most that far; the steps after them (and every step, with None) up to
+    ``limits.max_forward``."""
+    w, _, st, prop = _walker_in_single_support(push_velocity=(0.3, 0.0), recover_max_forward=short)
+    w._recover(prop, st, np.sqrt(9.81 / w.com_height))
+    feet = {s: w.feet[s] for s in SIDES}
+    feet[w.steps[0].side] = w.steps[0].end  # the catch step itself
+    ahead = []
+    for step in w.steps[1:w.p.recover_steps + 3]:
+        stance, sgn, half = feet[other_side(step.side)], (1.0 if step.side == "left" else -1.0), w.p.limits.width / 2
+        centre = stance[:2] + rot(stance[3]) @ np.array([0.0, sgn * half])
+        new_centre = step.end[:2] - rot(step.end[3]) @ np.array([0.0, sgn * half])
+        ahead.append(float((rot(step.end[3]).T @ (new_centre - centre))[0]))
+        feet[step.side] = step.end
+    quick, later = ahead[:w.p.recover_steps], ahead[w.p.recover_steps:]
+    longest = w.p.limits.max_forward
+    assert max(quick) == pytest.approx(longest if short is None else short, abs=1e-6)
+    assert max(later) == pytest.approx(longest, abs=1e-6)

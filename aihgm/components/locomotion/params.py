@@ -68,6 +68,9 @@ class WalkParams:
     recover_again_time: float | None = 0.25  # s: a re-aimed step is re-aimed again only while at least this long
     # remains to its landing (a second re-aim late in a fast swing asks more than the leg can do; None: any time)
     recover_max_turn: tuple | None = (0.40, 0.20)  # rad (out, in): those steps turn no more (None: as ``limits``)
+    recover_max_forward: float | None = None  # m: ... and step no longer (None: as ``limits``; the fast gait's 0.45 m
+    # steps at 0.40 m: pushed from behind at 3.1, 3.2, 3.5, 3.6 s (seeds 0–5) 3 → 8 of 24 caught, table seeds 0–19
+    # push back 19 → 20/20, random targets 0–39 40/40 at 0.400 → 0.402; 0.30 m: 9 of 24, push front 18 → 17/20)
     recover_clip_turn: bool = False  # ... nor the re-aimed step itself, from its stance foot (off: it keeps its
     # planned yaw; a catch inheriting a 1.3 rad turn drove the hip yaw onto its limit: with G, turns 0.8 / 0.5 and
     # the yaw windows below partial autonomy 0–19 16 → 18/20, random 20/20 at 0.375 either way)
@@ -298,18 +301,20 @@ class WalkParams:
 
     @classmethod
     def fast_gait(cls) -> "WalkParams":
-        """The fastest gait measured that meets every table count but speed ("H" in ``walk_notes.md``, stop 11): 0.40 m
-        steps with 0.65 s single support, turns of 0.8 / 0.5 rad per step with the whole-body yaw spread over the
-        swing, the momentum-corrected push trigger and its catch terms, a double support that follows the DCM after
-        a catch, and the slope's in-swing step limit. Table seeds: random targets 20/20 at 0.382 m/s (defaults
-        0.296), push front 9/10, obstacles 9/10, partial autonomy 9/10 (seeds 10–29 15/20, the defaults 20/20), the
-        other groups 10/10; the same push at nine phases (seeds 0–5) is caught 41/54 from behind and 34/54 from the
-        front, against 45 and 48 with the defaults: less robust, so not the default."""
+        """The fast gait (``walk_notes.md``, speed round 11, stop 13): 0.45 m steps with 0.65 s single support, turns
+        of 0.8 / 0.5 rad per step from standing (0.5 / 0.3 while walking) with the whole-body yaw spread over the
+        swing, the DCM feedback on the momentum-corrected DCM outside catches, the momentum-corrected push trigger
+        and its catch terms (quick steps after a catch at most 0.40 m), a double support that follows the DCM after a
+        catch, and the slope's in-swing step limit. Table seeds: every count met, random targets 20/20 at 0.414 m/s
+        (defaults 0.296), glass 8/10, obstacles 8/10, the other groups 10/10; seeds 20–39 at 0.391 m/s, partial
+        autonomy on seeds 10–39 24/30 (the defaults 20/20 on 10–29); the same push at nine phases (seeds 0–5) is
+        caught 34/54 from behind and 35/54 from the front, against 45 and 48 with the defaults: less robust, so not
+        the default."""
         p = cls()
         return replace(p, recover_trigger_momentum=True, recover_min_lead=0.10, swing_block_no_later=True,
                        recover_capture_omega=0.8, limits=replace(p.limits, max_forward=0.45, max_turn_out=0.8,
                                                                  max_turn_in=0.5),
-                       dcm_feedback_momentum=True, turn_limits_moving=(0.5, 0.3),
+                       dcm_feedback_momentum=True, turn_limits_moving=(0.5, 0.3), recover_max_forward=0.40,
                        timing=replace(p.timing, ss_time=0.65), slope_limit_phase=0.3, slope_ss_time=0.70,
                        pelvis_yaw_lift=0.0, swing_yaw_lift=0.0, recover_clip_turn=True,
                        recover_ds_land_lead=0.02, recover_ds_land_catch_only=True)

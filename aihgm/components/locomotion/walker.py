@@ -349,6 +349,8 @@ class WalkingController:
                         max_turn_in=min(lim.max_turn_in, p.recover_max_turn[1]))
             if p.slope_max_forward is not None and normals[stance_side][2] < np.cos(p.sole_admittance_deadband):
                 lim_k = replace(lim_k, max_forward=min(lim_k.max_forward, p.slope_max_forward))  # shorter on a slope
+            if quick > 0 and p.recover_max_forward is not None:
+                lim_k = replace(lim_k, max_forward=min(lim_k.max_forward, p.recover_max_forward))
             hold = self._foothold_of(feet, stance_side)
             nxt, arrived = next_footstep(hold, *self._goal(hold, lim_k))
             swing = nxt.side
