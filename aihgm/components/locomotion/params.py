@@ -68,12 +68,13 @@ class WalkParams:
     recover_again_time: float | None = 0.25  # s: a re-aimed step is re-aimed again only while at least this long
     # remains to its landing (a second re-aim late in a fast swing asks more than the leg can do; None: any time)
     recover_max_turn: tuple | None = (0.40, 0.20)  # rad (out, in): those steps turn no more (None: as ``limits``)
-    recover_max_forward: float | None = None  # m: ... and step no longer (None: as ``limits``; the fast gait's 0.45 m
-    # steps at 0.40 m: pushed from behind at 3.1, 3.2, 3.5, 3.6 s (seeds 0–5) 3 → 8 of 24 caught, table seeds 0–19
-    # push back 19 → 20/20, random targets 0–39 40/40 at 0.400 → 0.402; 0.30 m: 9 of 24, push front 18 → 17/20)
     recover_clip_turn: bool = False  # ... nor the re-aimed step itself, from its stance foot (off: it keeps its
     # planned yaw; a catch inheriting a 1.3 rad turn drove the hip yaw onto its limit: with G, turns 0.8 / 0.5 and
     # the yaw windows below partial autonomy 0–19 16 → 18/20, random 20/20 at 0.375 either way)
+    recover_max_forward: float | None = None  # m, the quick steps after a catch advance no more (None: as ``limits``;
+    # the fast gait's 0.45 m steps at 0.40 m: pushed from behind at 3.1, 3.2, 3.5, 3.6 s (seeds 0–5) 3 → 8 of 24
+    # caught, table seeds 0–19 push back 19 → 20/20, random targets 0–39 40/40 at 0.400 → 0.402; 0.30 m: 9 of 24,
+    # push front 18 → 17/20)
     # external-impulse observer: the horizontal momentum change less the measured ground reaction's impulse over the
     # last ``recover_impulse_window`` s, J = m (ċ(t) − ċ(t − W)) − ∫ Σ_feet R_sole f_sole dt (trapezoid over the ticks),
     # is what pushed the robot from outside (walking: ≤ 41 N·s at 0.30 m steps, p99 19; a 66.7 N·s push reads 70–110).
