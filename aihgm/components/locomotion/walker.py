@@ -341,16 +341,18 @@ class WalkingController:
                 normals[first.side] = first.normal_end.copy()
             stance_side = first.side
             t = first.t_land + self._ds_after(first.side, quick > 0, p.recover_ds_time if quick else tm.ds_time)
+        quick_lim = lim  # the quick steps after a catch turn and advance no more than ``recover_max_*``
+        if p.recover_max_turn:
+            quick_lim = replace(quick_lim, max_turn_out=min(lim.max_turn_out, p.recover_max_turn[0]),
+                                max_turn_in=min(lim.max_turn_in, p.recover_max_turn[1]))
+        if p.recover_max_forward is not None:
+            quick_lim = replace(quick_lim, max_forward=min(lim.max_forward, p.recover_max_forward))
         arrived_once = False
         horizon = t_now + self.p.preview_time + 1.0
         for _ in range(60):
-            lim_k = lim if not (quick > 0 and p.recover_max_turn) else \
-                replace(lim, max_turn_out=min(lim.max_turn_out, p.recover_max_turn[0]),
-                        max_turn_in=min(lim.max_turn_in, p.recover_max_turn[1]))
+            lim_k = quick_lim if quick > 0 else lim
             if p.slope_max_forward is not None and normals[stance_side][2] < np.cos(p.sole_admittance_deadband):
                 lim_k = replace(lim_k, max_forward=min(lim_k.max_forward, p.slope_max_forward))  # shorter on a slope
-            if quick > 0 and p.recover_max_forward is not None:
-                lim_k = replace(lim_k, max_forward=min(lim_k.max_forward, p.recover_max_forward))
             hold = self._foothold_of(feet, stance_side)
             nxt, arrived = next_footstep(hold, *self._goal(hold, lim_k))
             swing = nxt.side
