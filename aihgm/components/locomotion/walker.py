@@ -527,7 +527,7 @@ class WalkingController:
         and the pelvis over it, will stand: :meth:`_rest_zmp`) within the radius of the target and the foot within
         ``amputee_stop_stagger`` of the stump along its yaw (not while recovering)."""
         p = self.p
-        if not self._stopping() or not self.foot_sides or self.recovering or self.quick_left:
+        if not self._stopping() or not self.foot_sides or self._catching:
             return False
         f = feet[self.foot_sides[0]]
         stagger = (rot(f[3]).T @ (feet[self.stump[0]][:2] - f[:2]))[0]
@@ -613,11 +613,15 @@ class WalkingController:
         """The CoM reference's DCM, c_ref + ċ_ref/ω (the preview controller's state)."""
         return self.pc.x[0] + self.pc.x[1] / w
 
+    @property
+    def _catching(self) -> bool:
+        """A catch is under way: the DCM error has not settled, or quick steps after a catch are still to come."""
+        return bool(self.recovering or self.quick_left)
+
     def _feedback_dcm(self, st, w: float) -> np.ndarray:
         """The DCM that the feedback on the commanded CoM compares with the reference: momentum-corrected
         (``dcm_feedback_momentum``) while no catch is under way, else the plain ξ = c + ċ/ω."""
-        calm = not (self.recovering or self.quick_left)
-        return self._dcm(st, w, momentum=self.p.dcm_feedback_momentum and calm)
+        return self._dcm(st, w, momentum=self.p.dcm_feedback_momentum and not self._catching)
 
     def _dcm(self, st, w: float, momentum: bool) -> np.ndarray:
         """The estimated DCM ξ = c + ċ/ω; with ``momentum`` the CoM velocity that the centroidal angular momentum L
