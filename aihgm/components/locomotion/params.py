@@ -203,6 +203,9 @@ class WalkParams:
     # targets 0–39 40/40 at 0.400 (0.15 m/s 0.393, 0.35 m/s 39/40 at 0.402)
     turn_limits_moving: tuple | None = None
     turn_moving_speed: float = 0.25  # m/s
+    # a step leads its stance foot (along its own heading) by at most the lead of the stance foot over the foot
+    # before it plus ``max_lead_increase`` (None: off): the walk speeds up over steps, from standing and after a turn
+    max_lead_increase: float | None = None  # m
     swing_inertia_ff: float = 1.0  # swing leg feedforward M_leg q̈_d for the planned sole acceleration (0: off)
     swing_from_estimate: bool = True  # swing leg IK from the estimated pelvis pose
     measured_feet: bool = True  # re-anchor the footholds on the estimator's feet at each touchdown

@@ -349,8 +349,11 @@ class WalkingController:
             quick_lim = replace(quick_lim, max_forward=min(lim.max_forward, p.recover_max_forward))
         arrived_once = False
         horizon = t_now + self.p.preview_time + 1.0
-        for _ in range(60):
+        for k in range(60):
             lim_k = quick_lim if quick > 0 else lim
+            if p.max_lead_increase is not None and quick <= 0 and (k or self.mode == "walk"):  # speeding up
+                lead = self._lead(feet, stance_side)
+                lim_k = replace(lim_k, max_forward=min(lim_k.max_forward, max(lead, 0.0) + p.max_lead_increase))
             if p.slope_max_forward is not None and normals[stance_side][2] < np.cos(p.sole_admittance_deadband):
                 lim_k = replace(lim_k, max_forward=min(lim_k.max_forward, p.slope_max_forward))  # shorter on a slope
             hold = self._foothold_of(feet, stance_side)
@@ -412,6 +415,12 @@ class WalkingController:
         self.final_planned = arrived_once and len(steps) > 0 and t <= horizon + 5.0
         self.steps = steps
         self.knots = gait.zmp_knots(t_now, zmp_now, steps, self._rest_zmp(feet), tm.end_time)
+
+    @staticmethod
+    def _lead(feet, side) -> float:
+        """How far the foot on ``side`` leads the other foot along its own heading."""
+        f, g = feet[side], feet[other(side)]
+        return float(rot(f[3])[:, 0] @ (f[:2] - g[:2]))
 
     def _foot_zmp_roll(self, zmp, yaw: float) -> tuple[np.ndarray, np.ndarray | None]:
         """An amputee's foot stance ZMP from heel to toe, (start, end): from ``amputee_zmp_roll`` behind to as far
