@@ -959,3 +959,29 @@ def test_the_quick_steps_after_a_catch_step_no_longer_than_recover_max_forward(s
     longest = w.p.limits.max_forward
     assert max(quick) == pytest.approx(longest if short is None else short, abs=1e-6)
     assert max(later) == pytest.approx(longest, abs=1e-6)
+
+
+def test_the_walk_speeds_up_over_steps_by_max_lead_increase_after_a_spot_turn_not_from_standing():
+    """``max_lead_increase``: re-planned while walking with the feet side by side (as after a spot turn), each step
+    leads its stance foot by at most the stance foot's lead plus the increase, up to ``limits.max_forward``; the
+    first step from standing takes the full length."""
+    from aihgm.components.locomotion import WalkingController, WalkParams
+
+    lim = replace(WalkParams().limits, max_forward=0.45)
+    w, _, _, _ = _walker_in_single_support(max_lead_increase=0.1, limits=lim)
+
+    def leads():
+        feet = {s: w.feet[s] for s in SIDES}
+        out = []
+        for step in w.steps[:6]:
+            feet[step.side] = step.end
+            out.append(WalkingController._lead(feet, step.side))
+        return out
+
+    assert leads()[0] > 0.4  # from standing (the helper's plan): the full length
+    for s, y in (("left", 0.13), ("right", -0.13)):  # the feet side by side, facing the target
+        w.feet[s][:2], w.feet[s][3] = (0.0, y), 0.0
+    w.mode = "walk"
+    zmp_now = gait.sample(w.knots, np.array([w.time]))[0]
+    w._plan("left", w.time + 0.1, zmp_now, w.time)
+    np.testing.assert_allclose(leads(), [0.1, 0.2, 0.3, 0.4, 0.45, 0.45], atol=1e-6)

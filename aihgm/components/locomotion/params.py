@@ -203,8 +203,15 @@ class WalkParams:
     # targets 0–39 40/40 at 0.400 (0.15 m/s 0.393, 0.35 m/s 39/40 at 0.402)
     turn_limits_moving: tuple | None = None
     turn_moving_speed: float = 0.25  # m/s
-    # a step leads its stance foot (along its own heading) by at most the lead of the stance foot over the foot
-    # before it plus ``max_lead_increase`` (None: off): the walk speeds up over steps, from standing and after a turn
+    # speeding up over steps: a planned step leads its stance foot (along its own heading) by at most the stance
+    # foot's lead over the foot before it plus ``max_lead_increase`` (None: off); not the first step from standing
+    # (its start's double support gets the CoM going) nor a plan with a fixed first step (a catch, a blocked swing,
+    # the slope's limit). After a spot turn the first straight step of 0.45 m set off catch chains (a random target
+    # 2.4 m at 130°: 3.4–7.0 s for 0.2 m). With the fast gait (stop 14, ``walk_notes.md``), 0.2 m: random targets
+    # 0–19 / 20–39 / 40–59 at 0.414 / 0.391 / 0.426 → 0.408 / 0.404 / 0.43 m/s (all 20/20), partial autonomy 0–39
+    # 34 → 40/40, push front / back, glass, incline, amputee 0–19 as before, obstacles 16/20 either way, push
+    # sweeps as before; 0.25 m: 0.416 / 0.401, partial autonomy 39/40; 0.15 m: 0.407 / 0.395 (on every plan, the
+    # start's first step too: 0.394 over 0–39)
     max_lead_increase: float | None = None  # m
     swing_inertia_ff: float = 1.0  # swing leg feedforward M_leg q̈_d for the planned sole acceleration (0: off)
     swing_from_estimate: bool = True  # swing leg IK from the estimated pelvis pose
@@ -321,4 +328,4 @@ class WalkParams:
                        dcm_feedback_momentum=True, turn_limits_moving=(0.5, 0.3), recover_max_forward=0.40,
                        timing=replace(p.timing, ss_time=0.65), slope_limit_phase=0.3, slope_ss_time=0.70,
                        pelvis_yaw_lift=0.0, swing_yaw_lift=0.0, recover_clip_turn=True,
-                       recover_ds_land_lead=0.02, recover_ds_land_catch_only=True)
+                       recover_ds_land_lead=0.02, recover_ds_land_catch_only=True, max_lead_increase=0.2)

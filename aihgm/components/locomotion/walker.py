@@ -351,7 +351,7 @@ class WalkingController:
         horizon = t_now + self.p.preview_time + 1.0
         for k in range(60):
             lim_k = quick_lim if quick > 0 else lim
-            if p.max_lead_increase is not None and first is None and (k or self.mode == "walk"):
+            if p.max_lead_increase is not None and first is None and (k or self.mode == "walk"):  # speeding up
                 lead = self._lead(feet, stance_side)
                 lim_k = replace(lim_k, max_forward=min(lim_k.max_forward, max(lead, 0.0) + p.max_lead_increase))
             if p.slope_max_forward is not None and normals[stance_side][2] < np.cos(p.sole_admittance_deadband):
