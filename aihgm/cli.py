@@ -97,8 +97,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--target", default=None, help="walk: pelvis target X,Y")
     run.add_argument("--heading", type=float, default=None, help="walk: final heading in radians")
     run.add_argument("--gait", default="default", choices=["default", "fast"],
-                     help="walk: the default gait, or the faster one (0.414 m/s on the table's random targets, 0.391 on "
-                          "fresh seeds; less robust to pushes)")
+                     help="walk: the default gait, or the faster one (0.408 m/s on the table's random targets, 0.404 "
+                          "and 0.43 on fresh seeds; less robust to pushes at some phases and to unmodelled loads)")
     run.set_defaults(func=_run)
 
     bench = sub.add_parser("bench", help="benchmarks against a baseline measured in the same run")

@@ -985,3 +985,13 @@ def test_the_walk_speeds_up_over_steps_by_max_lead_increase_after_a_spot_turn_no
     zmp_now = gait.sample(w.knots, np.array([w.time]))[0]
     w._plan("left", w.time + 0.1, zmp_now, w.time)
     np.testing.assert_allclose(leads(), [0.1, 0.2, 0.3, 0.4, 0.45, 0.45], atol=1e-6)
+
+
+def test_carrying_a_known_load_the_steps_are_at_most_carry_max_forward():
+    """``carry_max_forward``: a walker told of a payload plans with that step length limit; without one, ``limits``."""
+    from aihgm.components.locomotion import WalkingController, WalkParams
+
+    p = WalkParams.fast_gait()
+    loaded = WalkingController(tuple(JOINT_NAMES), p, payload_kg=5.0)
+    free = WalkingController(tuple(JOINT_NAMES), p)
+    assert loaded.p.limits.max_forward == p.carry_max_forward < free.p.limits.max_forward == p.limits.max_forward

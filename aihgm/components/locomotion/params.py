@@ -213,6 +213,10 @@ class WalkParams:
     # sweeps as before; 0.25 m: 0.416 / 0.401, partial autonomy 39/40; 0.15 m: 0.407 / 0.395 (on every plan, the
     # start's first step too: 0.394 over 0–39)
     max_lead_increase: float | None = None  # m
+    # carrying a known load (the walker's ``payload_kg``) its steps are at most ``carry_max_forward`` (None: as
+    # ``limits``). The fast gait's 0.45 m steps with 5 kg in the hands 0.45 m ahead fell in 1 of 5 walks of 2.5 m (a
+    # sagittal catch chain running ahead); at 0.40 m 10/10 (seeds 0–9), as the default gait
+    carry_max_forward: float | None = None  # m
     swing_inertia_ff: float = 1.0  # swing leg feedforward M_leg q̈_d for the planned sole acceleration (0: off)
     swing_from_estimate: bool = True  # swing leg IK from the estimated pelvis pose
     measured_feet: bool = True  # re-anchor the footholds on the estimator's feet at each touchdown
@@ -312,15 +316,17 @@ class WalkParams:
 
     @classmethod
     def fast_gait(cls) -> "WalkParams":
-        """The fast gait (``walk_notes.md``, speed round 11, stop 13): 0.45 m steps with 0.65 s single support, turns
-        of 0.8 / 0.5 rad per step from standing (0.5 / 0.3 while walking) with the whole-body yaw spread over the
-        swing, the DCM feedback on the momentum-corrected DCM outside catches, the momentum-corrected push trigger
-        and its catch terms (quick steps after a catch at most 0.40 m), a double support that follows the DCM after a
-        catch, and the slope's in-swing step limit. Table seeds: every count met, random targets 20/20 at 0.414 m/s
-        (defaults 0.296), glass 8/10, obstacles 8/10, the other groups 10/10; seeds 20–39 at 0.391 m/s, partial
-        autonomy on seeds 10–39 24/30 (the defaults 20/20 on 10–29); the same push at nine phases (seeds 0–5) is
-        caught 34/54 from behind and 35/54 from the front, against 45 and 48 with the defaults: less robust, so not
-        the default."""
+        """The fast gait (``walk_notes.md``, speed rounds 11–12, stops 13–14): 0.45 m steps (0.40 m carrying a known
+        load) with 0.65 s single support, speeding up by at most 0.2 m of lead per step after a turn, turns of
+        0.8 / 0.5 rad per step from standing (0.5 / 0.3 while walking) with the whole-body yaw spread over the swing,
+        the DCM feedback on the momentum-corrected DCM outside catches, the momentum-corrected push trigger and its
+        catch terms (quick steps after a catch at most 0.40 m), a double support that follows the DCM after a catch,
+        and the slope's in-swing step limit. Table seeds: every count met, random targets 20/20 at 0.408 m/s
+        (defaults 0.296), glass 8/10, obstacles 8/10, the other groups 10/10; fresh seeds: random targets 20–39 /
+        40–59 20/20 at 0.404 / 0.43 m/s, partial autonomy 10–39 30/30, push front 10–19 8/10, glass 8/10, obstacles
+        8/10. Less robust than the defaults elsewhere, so not the default: the same push at nine phases (seeds 0–5)
+        is caught 36/54 from behind and 37/54 from the front (defaults 45 and 48), and an unmodelled 3 kg in the
+        hands is carried in 5/10 walks (defaults 10/10)."""
         p = cls()
         return replace(p, recover_trigger_momentum=True, recover_min_lead=0.10, swing_block_no_later=True,
                        recover_capture_omega=0.8, limits=replace(p.limits, max_forward=0.45, max_turn_out=0.8,
@@ -328,4 +334,5 @@ class WalkParams:
                        dcm_feedback_momentum=True, turn_limits_moving=(0.5, 0.3), recover_max_forward=0.40,
                        timing=replace(p.timing, ss_time=0.65), slope_limit_phase=0.3, slope_ss_time=0.70,
                        pelvis_yaw_lift=0.0, swing_yaw_lift=0.0, recover_clip_turn=True,
-                       recover_ds_land_lead=0.02, recover_ds_land_catch_only=True, max_lead_increase=0.2)
+                       recover_ds_land_lead=0.02, recover_ds_land_catch_only=True, max_lead_increase=0.2,
+                       carry_max_forward=0.40)

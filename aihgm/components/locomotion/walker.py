@@ -97,6 +97,9 @@ class WalkingController:
                              # the stop's closing step and turning steps' timing of before
                              recover_cop_weight=0.0, recover_momentum=False, recover_share=1.0,
                              final_skip_travel=0.0, turn_step_ss_time=None)
+        if payload_kg and params.carry_max_forward is not None:  # carrying a known load: shorter steps
+            params = replace(params, limits=replace(params.limits, max_forward=min(params.limits.max_forward,
+                                                                                  params.carry_max_forward)))
         self.p = params
         self.sides = SIDES  # every leg is placed by the IK (a stump by its end point)
         self.foot_sides = tuple(s for s in SIDES if s not in self.stump)  # legs with a foot (sole pose, F/T)
