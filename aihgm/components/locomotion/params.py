@@ -210,9 +210,9 @@ class WalkParams:
     # 2.4 m at 130°: 3.4–7.0 s for 0.2 m). With the fast gait (stop 14, ``walk_notes.md``), 0.2 m: random targets
     # 0–19 / 20–39 / 40–59 at 0.414 / 0.391 / 0.426 → 0.408 / 0.404 / 0.43 m/s (all 20/20), partial autonomy 0–39
     # 34 → 40/40, push front / back, glass, incline, amputee 0–19 as before, obstacles 16/20 either way, push
-    # sweeps back 34 → 36/54, front 35 → 37/54; 0.25 m: 0.416 / 0.401, partial autonomy 39/40; 0.15 m: 0.407 /
-    # 0.395 (these two before the fixed-first-step exemption); on every plan, the start's first step too: 0.394 over
-    # 0–39
+    # sweeps back 34 → 36/54, front 35 → 37/54; 0.25 m: 0.416 / 0.401 (partial autonomy 39/40 before the
+    # fixed-first-step exemption); 0.15 m, before it: 0.407 / 0.395; on every plan, the start's first step too:
+    # 0.394 over 0–39
     max_lead_increase: float | None = None  # m
     # carrying a known load (the walker's ``payload_kg``) its steps are at most ``carry_max_forward`` (None: as
     # ``limits``). The fast gait's 0.45 m steps with 5 kg in the hands 0.45 m ahead fell in 1 of 5 walks of 2.5 m (a
