@@ -185,6 +185,13 @@ class WalkParams:
     # normal swings read up to ~190 N, a shin or toe shoving a 5 kg box 300–500 N)
     swing_block_land_time: float = 0.3  # s, a blocked swing lands this soon, where it is
     swing_block_no_later: bool = False  # ... but no later than planned (a fast catch swing's inertia reads > 400 N)
+    # the test's force less this mass times the sole's planned horizontal acceleration (None: off): the F/T carries
+    # the foot below it, and a fast catch swing reads > 400 N from that alone (a 0.5 m catch in 0.2 s). 4.0 kg is the
+    # least-squares fit of the F/T's horizontal force on the planned acceleration over mid-swing ticks of three fast
+    # random walks (3.98 kg; residual p99 272 → 191 N; the foot's subtree in the model 2.37 kg). With the fast gait
+    # (stop 14, ``walk_notes.md``): push front 0–19 18 → 20/20, obstacles 16 → 17/20, push sweeps front 37 → 40/54,
+    # back 36 → 36, random targets 0–59, partial autonomy 0–39, push back, glass, incline, amputee 0–19 as before
+    swing_block_inertia: float | None = None  # kg
     # turning (measured with the fast gait G of ``walk_notes.md``, "Turning, round 9"): the pelvis yaw is the mean of
     # the feet's yaws, the swing foot's taken with its yaw turning over [m, 1 − m] of the swing, m =
     # ``pelvis_yaw_lift`` (None: the foot's own, the timing's ``lift_fraction``): the whole-body yaw acceleration, and
@@ -336,4 +343,4 @@ class WalkParams:
                        timing=replace(p.timing, ss_time=0.65), slope_limit_phase=0.3, slope_ss_time=0.70,
                        pelvis_yaw_lift=0.0, swing_yaw_lift=0.0, recover_clip_turn=True,
                        recover_ds_land_lead=0.02, recover_ds_land_catch_only=True, max_lead_increase=0.2,
-                       carry_max_forward=0.40)
+                       carry_max_forward=0.40, swing_block_inertia=4.0)

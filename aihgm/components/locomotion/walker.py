@@ -784,9 +784,9 @@ class WalkingController:
                 self._early_touchdown(swinging)
             elif p.swing_block_force and self._released is swinging and swinging.side in prop.foot_force and \
                     swinging is not self._blocked and self.steps and self.steps[0] is swinging:
-                f = prop.foot_force[swinging.side]
                 phase = (self.time - swinging.t_lift) / (swinging.t_land - swinging.t_lift)
-                if np.hypot(f[0], f[1]) > p.swing_block_force and 0.15 < phase < 0.85:
+                if self._swing_push(swinging, prop.foot_force[swinging.side]) > p.swing_block_force and \
+                        0.15 < phase < 0.85:
                     self._swing_blocked(swinging)
         if self.mode == "stand" and self._wants_to_walk() and len(self._stump_down) == len(self.stump):
             self._begin_walking()
@@ -969,15 +969,29 @@ class WalkingController:
                 deadband=p.sole_admittance_deadband, follow=p.sole_follow, follow_margin=p.sole_follow_margin,
                 max_tilt=p.sole_admittance_max)
 
+    def _swing_push(self, swing: gait.Step, force) -> float:
+        """The horizontal force on a swinging foot that the blocked-swing test reads: the F/T's, less (with
+        ``swing_block_inertia`` = m) the force m a its planned acceleration needs, |R(ψ) f_xy − m a_xy|."""
+        f = np.asarray(force[:2], float)
+        if self.p.swing_block_inertia:
+            acc, pose = self._sole_acceleration(swing, self.time)
+            f = rot(pose[3]) @ f - self.p.swing_block_inertia * acc[:2]
+        return float(np.hypot(f[0], f[1]))
+
+    def _sole_acceleration(self, swing: gait.Step, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """The swing sole's planned acceleration (x, y, z, yaw) at ``t`` by central differences (h = 10 ms), and its
+        planned pose then."""
+        p, h = self.p, 0.01
+        m_yaw = self._yaw_fraction(swing)
+        poses = [gait.swing_pose(swing, t + k * h, p.timing.swing_height, p.timing.lift_fraction, m_yaw)
+                 for k in (-1, 0, 1)]
+        return (poses[2] - 2 * poses[1] + poses[0]) / h**2, poses[1]
+
     def _swing_inertia(self, swing: gait.Step, t: float) -> np.ndarray:
         """Torques M_ll q̈ on the swing leg's joints for the planned sole acceleration (pelvis taken as unaccelerated):
         q̈ = J_leg⁻¹ (a, α) with the sole acceleration from the swing trajectory by central differences."""
         p, kin, m, d = self.p, self.kin, self.kin.model, self.kin.data
-        h = 0.01
-        m_yaw = self._yaw_fraction(swing)
-        poses = [gait.swing_pose(swing, t + k * h, p.timing.swing_height, p.timing.lift_fraction, m_yaw)
-                 for k in (-1, 0, 1)]
-        acc = (poses[2] - 2 * poses[1] + poses[0]) / h**2
+        acc, _ = self._sole_acceleration(swing, t)
         q = self.leg_ik.q if p.swing_from_estimate else self.ik.q
         pin.computeJointJacobians(m, d, q)
         J = pin.getFrameJacobian(m, d, kin.sole[swing.side], pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[:, kin.leg_v[swing.side]]
