@@ -995,3 +995,17 @@ def test_carrying_a_known_load_the_steps_are_at_most_carry_max_forward():
     loaded = WalkingController(tuple(JOINT_NAMES), p, payload_kg=5.0)
     free = WalkingController(tuple(JOINT_NAMES), p)
     assert loaded.p.limits.max_forward == p.carry_max_forward < free.p.limits.max_forward == p.limits.max_forward
+
+
+def test_the_blocked_swing_test_reads_the_force_less_what_the_planned_swing_acceleration_needs():
+    """``swing_block_inertia`` = m: a swing F/T reading exactly m a (a the sole's planned acceleration, in the sole's
+    yaw frame) reads as no push; with the option off the test reads the F/T's horizontal force as it is."""
+    w, step, _, _ = _walker_in_single_support(swing_block_inertia=4.0)
+    acc, pose = w._sole_acceleration(step, w.time)
+    assert np.hypot(*acc[:2]) > 1.0  # mid-swing: the sole accelerates
+    inertial = np.array([*(rot(pose[3]).T @ (4.0 * acc[:2])), -20.0])
+    assert w._swing_push(step, inertial) == pytest.approx(0.0, abs=1e-9)
+    shove = inertial + np.array([300.0, 0.0, 0.0])
+    assert w._swing_push(step, shove) == pytest.approx(300.0, rel=1e-9)
+    off, step_off, _, _ = _walker_in_single_support()
+    assert off._swing_push(step_off, shove) == pytest.approx(np.hypot(*shove[:2]))
