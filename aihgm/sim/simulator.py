@@ -16,6 +16,15 @@ from aihgm.body import JOINT_NAMES, geometry_extent_z
 from aihgm.body.valkyrie_table import NOMINAL_POSE
 from aihgm.worlds.world import World
 
+NOISE_BLOCK = 100  # physics steps of sensor noise drawn at once
+
+
+def _as_slice(indices: np.ndarray):
+    """``indices`` as a slice when they are consecutive, else as they are."""
+    if len(indices) and np.array_equal(indices, np.arange(indices[0], indices[0] + len(indices))):
+        return slice(int(indices[0]), int(indices[0]) + len(indices))
+    return indices
+
 
 @dataclass(frozen=True)
 class Proprioception:
@@ -48,6 +57,8 @@ class Simulator:
         self._qpos = np.array([self.model.joint(n).qposadr[0] for n in self.joints])
         self._qvel = np.array([self.model.joint(n).dofadr[0] for n in self.joints])
         self._actuator = np.array([self.model.actuator(n).id for n in self.joints])
+        # the same addresses as slices where contiguous (the usual case): a 500 Hz read costs less than by index
+        self._qpos_at, self._qvel_at, self._ctrl_at = (_as_slice(a) for a in (self._qpos, self._qvel, self._actuator))
         self.effort = self.model.actuator_ctrlrange[self._actuator, 1].copy()
         joint_ids = [self.model.joint(n).id for n in self.joints]
         self.velocity_limit = self.model.jnt_user[joint_ids, 0].copy() if self.model.nuser_jnt else np.full(len(joint_ids), np.inf)
@@ -58,6 +69,12 @@ class Simulator:
         self.sides = tuple(s for s in ("left", "right") if f"{s}_foot_ft:force" in self._sensor)
         self._imu_accelerometer = self._sensor["pelvis_imu:accelerometer"]
         self._imu_orientation = self._sensor["pelvis_imu:orientation"]
+        self._negative_effort = -self.effort
+        # the encoders' and velocity sensors' noise, drawn NOISE_BLOCK steps at a time (the same stream, in the same
+        # order, as one draw per channel per step)
+        self._noise_scale = np.array([s for s in (self.encoder_noise, self.velocity_noise) if s > 0])[:, None]
+        self._noise_block = np.empty((0, len(self._noise_scale), len(self.joints)))
+        self._noise_row = 0
         self.reset(pose)
 
     # -- set-up -------------------------------------------------------------------------------------------------
@@ -113,9 +130,14 @@ class Simulator:
 
     def sense_joints(self) -> tuple[np.ndarray, np.ndarray]:
         """Joint encoders and velocity sensors, each with its white noise: what the 500 Hz joint level reads."""
-        d, n = self.data, len(self.joints)
-        q = d.qpos[self._qpos] + (self.rng.normal(0.0, self.encoder_noise, n) if self.encoder_noise > 0 else 0.0)
-        dq = d.qvel[self._qvel] + (self.rng.normal(0.0, self.velocity_noise, n) if self.velocity_noise > 0 else 0.0)
+        d = self.data
+        if self._noise_row == len(self._noise_block):
+            self._noise_block = self.rng.normal(0.0, self._noise_scale, (NOISE_BLOCK, *self._noise_block.shape[1:]))
+            self._noise_row = 0
+        noise = iter(self._noise_block[self._noise_row])
+        self._noise_row += 1
+        q = d.qpos[self._qpos_at] + (next(noise) if self.encoder_noise > 0 else 0.0)
+        dq = d.qvel[self._qvel_at] + (next(noise) if self.velocity_noise > 0 else 0.0)
         return q, dq
 
     def sense(self) -> Proprioception:
@@ -143,10 +165,12 @@ class Simulator:
             raise ValueError(f"torque must have shape ({len(self.joints)},) for joints {self.joints}, got {torque.shape}")
         if not np.isfinite(torque).all():
             raise ValueError("torque contains NaN or inf")
-        torque = np.minimum(np.maximum(torque, -self.effort), self.effort)  # (np.clip's wrapper costs more at 500 Hz)
-        speed = self.data.qvel[self._qvel]
-        torque[(np.abs(speed) >= self.velocity_limit) & (torque * speed > 0)] = 0.0
-        self.data.ctrl[self._actuator] = torque
+        torque = np.minimum(np.maximum(torque, self._negative_effort), self.effort)  # (np.clip's wrapper costs more)
+        speed = self.data.qvel[self._qvel_at]
+        at_limit = np.abs(speed) >= self.velocity_limit
+        if at_limit.any():
+            torque[at_limit & (torque * speed > 0)] = 0.0
+        self.data.ctrl[self._ctrl_at] = torque
         for mechanism in self.world.mechanisms:
             mechanism.update(self.model, self.data)
         mujoco.mj_step(self.model, self.data)

@@ -27,7 +27,8 @@ import numpy as np
 import pinocchio as pin
 
 from aihgm.body.valkyrie_table import PELVIS_IMU
-from aihgm.components.locomotion.leg_ik import SIDES, STUMP_RADIUS, RobotKinematics, plane_height, quat_wxyz_to_matrix
+from aihgm.components.locomotion.leg_ik import (SIDES, STUMP_RADIUS, RobotKinematics, cross3, plane_height,
+                                                quat_wxyz_to_matrix)
 
 
 IMU_OFFSET = np.array(PELVIS_IMU)  # the pelvis IMU's site in the pelvis frame
@@ -211,7 +212,7 @@ class BaseEstimator:
         for s in kin.stump:
             R_shank = rel[s][1]
             if self.anchors[s] is not None and self._shank[s] is not None:
-                self.anchors[s] = self.anchors[s] + np.cross(pin.log3(R_shank @ self._shank[s].T), self._up)
+                self.anchors[s] = self.anchors[s] + cross3(pin.log3(R_shank @ self._shank[s].T), self._up)
             self._shank[s] = R_shank
         # anchor newly loaded feet using the estimate from the feet already anchored
         anchored = [s for s in loaded if self.anchors[s] is not None]
@@ -277,7 +278,7 @@ class BaseEstimator:
         rest = self.period - self._dt
         if rest > 1e-9:
             self.imu_sample(prop.pelvis_accelerometer, prop.pelvis_orientation, rest)
-        lever = np.cross(R @ omega, R @ IMU_OFFSET)
+        lever = cross3(R @ omega, R @ IMU_OFFSET)
         f = self.fusion
         f.predict(self._dv, self._dt)
         self._dv[:], self._dt = 0.0, 0.0

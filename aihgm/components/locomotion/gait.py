@@ -69,8 +69,8 @@ def retarget(step: Step, t: float, end, t_land: float, height: float, lift_fract
 
 
 def minimum_jerk(s):
-    """s ↦ 10s³ − 15s⁴ + 6s⁵ on [0, 1] (clamped) and its derivative."""
-    s = np.clip(s, 0.0, 1.0)
+    """s ↦ 10s³ − 15s⁴ + 6s⁵ on [0, 1] (clamped) and its derivative (scalar s)."""
+    s = min(max(s, 0.0), 1.0)
     return s**3 * (10 - 15 * s + 6 * s * s), 30 * s * s * (1 - s) ** 2
 
 

@@ -35,6 +35,13 @@ def plane_height(point, normal, x: float, y: float) -> float:
     return point[2] - (normal[0] * (x - point[0]) + normal[1] * (y - point[1])) / normal[2]
 
 
+def cross3(a, b) -> np.ndarray:
+    """a × b of two 3-vectors (the same arithmetic as ``np.cross``, without its 60 µs of wrapper per call)."""
+    a0, a1, a2 = a
+    b0, b1, b2 = b
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
 def quat_wxyz_to_matrix(q: np.ndarray) -> np.ndarray:
     w, x, y, z = q
     return np.array([
@@ -130,6 +137,7 @@ class LegIK:
         self.kin, self.damping, self.iterations = kin, damping, iterations
         self.q = pin.neutral(kin.model)
         self.error = {s: np.inf for s in SIDES}
+        self._damping_matrix = damping**2 * np.eye(6)  # λ²I
 
     def seed(self, q_joints: np.ndarray) -> None:
         self.q[self.kin.q_index] = q_joints
@@ -149,7 +157,6 @@ class LegIK:
         q[:3] = pelvis_pos
         q[3:7] = pin.Quaternion(np.asarray(pelvis_R)).coeffs()
         targets = {s: pin.SE3(np.asarray(R), np.asarray(p)) for s, (p, R) in soles.items()}
-        lam2 = self.damping**2
         for _ in range(self.iterations if iterations is None else iterations):
             pin.computeJointJacobians(m, d, q)
             pin.updateFramePlacements(m, d)
@@ -158,9 +165,9 @@ class LegIK:
                 e = pin.log6(d.oMf[fid].actInv(M_d)).vector
                 self.error[s] = float(np.linalg.norm(e))
                 J = pin.getFrameJacobian(m, d, fid, pin.ReferenceFrame.LOCAL)[:, kin.leg_v[s]]
-                dq = np.linalg.solve(J.T @ J + lam2 * np.eye(6), J.T @ e)
+                dq = np.linalg.solve(J.T @ J + self._damping_matrix, J.T @ e)
                 idx = kin.leg_q[s]
-                q[idx] = np.clip(q[idx] + dq, kin.lower[idx], kin.upper[idx])
+                q[idx] = np.minimum(np.maximum(q[idx] + dq, kin.lower[idx]), kin.upper[idx])
         return q[kin.q_index].copy()
 
     def com(self) -> np.ndarray:

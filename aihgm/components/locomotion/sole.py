@@ -46,7 +46,7 @@ def admit_sole_tilt(tilt, cop, planned_cop, load: float, measured, dt: float, *,
     new = tilt + dt * np.array([rate[1], -rate[0]])
     new = np.where(np.abs(new) < np.abs(tilt), tilt, new)
     measured = np.where(np.abs(measured) < deadband, 0.0, measured)  # (level ground reads 0.5–1°)
-    new = np.clip(new, np.minimum(measured, 0.0), np.maximum(measured, 0.0))
+    new = np.minimum(np.maximum(new, np.minimum(measured, 0.0)), np.maximum(measured, 0.0))
     if follow and np.all((cop > SOLE_MIN + follow_margin) & (cop < SOLE_MAX - follow_margin)):
         new = new + follow * (measured - new)
     return np.clip(new, -max_tilt, max_tilt)

@@ -34,7 +34,7 @@ from aihgm.components.locomotion.com_plan import dcm_offset
 from aihgm.components.locomotion.estimator import BaseEstimator, VelocityFusion
 from aihgm.components.locomotion.footsteps import Foothold, StepLimits, next_footstep, other, rot, wrap
 from aihgm.components.locomotion.impulse import ImpulseObserver
-from aihgm.components.locomotion.leg_ik import SIDES, LegIK, RobotKinematics, plane_height, rpy_matrix, yaw_matrix
+from aihgm.components.locomotion.leg_ik import SIDES, LegIK, RobotKinematics, cross3, plane_height, rpy_matrix, yaw_matrix
 from aihgm.components.locomotion.params import WalkParams
 from aihgm.components.locomotion.preview import GRAVITY, DCMPlanTracker, PreviewController
 from aihgm.components.locomotion.sole import SOLE_MAX, SOLE_MIN, admit_sole_tilt, sole_cop
@@ -67,7 +67,7 @@ def tilt_matrix(normal) -> np.ndarray:
     if normal[0] == 0.0 and normal[1] == 0.0:  # level (the usual case: skip the cross product's cost)
         return np.eye(3)
     n = np.asarray(normal, float) / np.linalg.norm(normal)
-    axis = np.cross([0.0, 0.0, 1.0], n)
+    axis = cross3((0.0, 0.0, 1.0), n)
     s = np.linalg.norm(axis)
     if s < 1e-9:
         return np.eye(3)
@@ -888,7 +888,7 @@ class WalkingController:
                 self._turning(swing):
             yaws[self.sides.index(swing.side)] = gait.swing_yaw(swing, t, p.pelvis_yaw_lift)
         yaw = float(yaws[0] + wrap(yaws[1] - yaws[0]) / 2) if len(yaws) == 2 else float(yaws[0])
-        ground = float(np.mean([self.feet[s][2] for s in SIDES]))
+        ground = float((self.feet['left'][2] + self.feet['right'][2]) / 2)
         R_pelvis = yaw_matrix(yaw)
         if self.stump and p.amputee_roll_gain and st is not None:  # roll against the measured roll
             Rl = yaw_matrix(float(np.arctan2(st.R[1, 0], st.R[0, 0]))).T @ st.R
@@ -943,7 +943,7 @@ class WalkingController:
             return {stance: 1.0}, {stance: z}
         a, b = self.feet["left"][:2], self.feet["right"][:2]
         e = b - a
-        s = float(np.clip(np.dot(z - a, e) / max(np.dot(e, e), 1e-9), 0.0, 1.0))
+        s = float(min(max(np.dot(z - a, e) / max(np.dot(e, e), 1e-9), 0.0), 1.0))
         off = z - (a + s * e)
         return {"left": 1.0 - s, "right": s}, {"left": a + off, "right": b + off}
 
@@ -1028,7 +1028,7 @@ class WalkingController:
                 continue
             origin = d.oMf[kin.sole[side]].translation
             r = np.array([cop[side][0] - origin[0], cop[side][1] - origin[1], 0.0])
-            wrench = np.concatenate([f, np.cross(r, f)])
+            wrench = np.concatenate([f, cross3(r, f)])
             J = pin.getFrameJacobian(m, d, kin.sole[side], pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
             total -= J.T @ wrench
         return total[kin.v_index]

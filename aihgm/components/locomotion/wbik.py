@@ -37,6 +37,7 @@ class WholeBodyIK:
         self.w = w
         self.error = np.inf
         self.com_error = np.inf
+        self._damping_matrix = damping**2 * np.eye(len(self.cols))  # λ²I
 
     def seed(self, pelvis_pos, pelvis_R, q_joints: np.ndarray) -> None:
         self.kin.configuration(pelvis_pos, pelvis_R, q_joints, out=self.q)
@@ -53,7 +54,6 @@ class WholeBodyIK:
         targets = {s: pin.SE3(np.asarray(R), np.asarray(p)) for s, (p, R) in soles.items()}
         R_d = np.asarray(pelvis_R)
         n = len(self.cols)
-        lam2 = self.damping**2
         wf, wc, wh, wa = (np.sqrt(self.w[k]) for k in ("foot", "com", "height", "attitude"))
         for _ in range(self.iterations if iterations is None else iterations):
             pin.computeJointJacobians(m, d, q)
@@ -82,11 +82,11 @@ class WholeBodyIK:
             rows.append(wa * Ja)
             J, e = np.vstack(rows), np.concatenate(errs)
             self.error = float(np.linalg.norm(e))
-            dv_sub = np.linalg.solve(J.T @ J + lam2 * np.eye(n), J.T @ e)
+            dv_sub = np.linalg.solve(J.T @ J + self._damping_matrix, J.T @ e)
             dv = np.zeros(m.nv)
             dv[self.cols] = dv_sub
             q[:] = pin.integrate(m, q, dv)
-            q[self.leg_q] = np.clip(q[self.leg_q], kin.lower[self.leg_q], kin.upper[self.leg_q])
+            q[self.leg_q] = np.minimum(np.maximum(q[self.leg_q], kin.lower[self.leg_q]), kin.upper[self.leg_q])
         self.com_error = float(np.linalg.norm(np.asarray(com_xy) - pin.centerOfMass(m, d, q, False)[:2]))
         return q[kin.q_index].copy()
 
