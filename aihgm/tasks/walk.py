@@ -68,7 +68,8 @@ class WalkRun:
     ``hands`` (palm targets in the pelvis frame, by side) hands the arms to the arm component: the min-jerk MPC reacher
     moves them there in ``HAND_REACH_TIME`` s, its set points passed to the walker every tick (``set_arms``).
     A carried load (perturbation ``load=KG``) is known to the walker's model, as a robot knows the box it picked up,
-    unless ``payload_kg`` says otherwise (0: an unmodelled load that feedback alone must carry).
+    unless ``payload_kg`` says otherwise (0: an unmodelled load that feedback alone must carry); either way the
+    walker knows its hands carry something (``carrying``: the gait's carrying step length).
     """
 
     def __init__(self, seed=0, perturbations=(), params: WalkParams | None = None, arm_setpoints=None, world="flat",
@@ -78,7 +79,7 @@ class WalkRun:
         declared = sum(float(p.value) for p in self.world.perturbations if p.name == "load")
         self.payload_kg = declared if payload_kg is None else float(payload_kg)
         self.walker = WalkingController(self.sim.joints, params or WalkParams(), start=self.world.start,
-                                        arm_setpoints=arm_setpoints, payload_kg=self.payload_kg)
+                                        arm_setpoints=arm_setpoints, payload_kg=self.payload_kg, carrying=declared > 0)
         self.hands = {side: np.asarray(p, float) for side, p in (hands or {}).items() if p is not None}
         self.reacher = ArmReacher(dt=self.walker.p.period) if self.hands else None
         self.dt = self.sim.dt  # s, one physics step

@@ -987,14 +987,18 @@ def test_the_walk_speeds_up_over_steps_by_max_lead_increase_after_a_spot_turn_no
     np.testing.assert_allclose(leads(), [0.1, 0.2, 0.3, 0.4, 0.45, 0.45], atol=1e-6)
 
 
-def test_carrying_a_known_load_the_steps_are_at_most_carry_max_forward():
-    """``carry_max_forward``: a walker told of a payload plans with that step length limit; without one, ``limits``."""
+def test_carrying_a_load_known_or_not_the_steps_are_at_most_carry_max_forward():
+    """``carry_max_forward``: a walker carrying a load (a payload it models, or ``carrying`` one it does not) plans
+    with that step length limit; with empty hands, ``limits``."""
     from aihgm.components.locomotion import WalkingController, WalkParams
 
     p = WalkParams.fast_gait()
-    loaded = WalkingController(tuple(JOINT_NAMES), p, payload_kg=5.0)
+    known = WalkingController(tuple(JOINT_NAMES), p, payload_kg=5.0)
+    unmodelled = WalkingController(tuple(JOINT_NAMES), p, carrying=True)
     free = WalkingController(tuple(JOINT_NAMES), p)
-    assert loaded.p.limits.max_forward == p.carry_max_forward < free.p.limits.max_forward == p.limits.max_forward
+    assert known.p.limits.max_forward == unmodelled.p.limits.max_forward == p.carry_max_forward
+    assert p.carry_max_forward < free.p.limits.max_forward == p.limits.max_forward
+    assert unmodelled.kin.mass == free.kin.mass < known.kin.mass
 
 
 def test_the_blocked_swing_test_reads_the_force_less_what_the_planned_swing_acceleration_needs():

@@ -98,6 +98,16 @@ def test_walks_carrying_a_load_with_the_arms_reaching_forward(tmp_path, kg, know
     assert max(run.hand_errors().values()) < 0.03
 
 
+def test_a_run_with_a_load_in_the_hands_tells_the_walker_it_carries_whether_its_mass_is_modelled_or_not():
+    from aihgm.components.locomotion import WalkParams
+
+    fast = WalkParams.fast_gait()
+    for payload_kg in (None, 0.0):  # the load's mass in the walker's model, or not
+        run = walk.WalkRun(seed=0, perturbations=["load=3"], params=fast, payload_kg=payload_kg)
+        assert run.walker.p.limits.max_forward == fast.carry_max_forward
+    assert walk.WalkRun(seed=0, params=fast).walker.p.limits.max_forward == fast.limits.max_forward
+
+
 def test_set_arms_names_only_upper_body_joints():
     run = walk.WalkRun(seed=0)
     with pytest.raises(KeyError, match="not an arm or torso joint"):

@@ -221,9 +221,11 @@ class WalkParams:
     # fixed-first-step exemption); 0.15 m, before it: 0.407 / 0.395; on every plan, the start's first step too:
     # 0.394 over 0–39
     max_lead_increase: float | None = None  # m
-    # carrying a known load (the walker's ``payload_kg``) its steps are at most ``carry_max_forward`` (None: as
-    # ``limits``). The fast gait's 0.45 m steps with 5 kg in the hands 0.45 m ahead fell in 1 of 5 walks of 2.5 m (a
-    # sagittal catch chain running ahead); at 0.40 m 10/10 (seeds 0–9), as the default gait
+    # carrying a load (the walker's ``carrying``, its mass known or not) its steps are at most ``carry_max_forward``
+    # (None: as ``limits``). The fast gait with the hands 0.45 m ahead, walks of 2.5 m: a known 5 kg fell in 1 of 5 at
+    # 0.45 m steps (a sagittal catch chain running ahead), 20/20 at 0.40 m and at 0.35 m (seeds 0–19); an unmodelled
+    # 3 kg (the DCM running ahead and outward as the plan slows for the stop) 8/20 at 0.45 m, 15/20 at 0.40 m,
+    # 30/30 at 0.35 m (seeds 0–29); an unmodelled 4 kg 6/10 at 0.35 m
     carry_max_forward: float | None = None  # m
     swing_inertia_ff: float = 1.0  # swing leg feedforward M_leg q̈_d for the planned sole acceleration (0: off)
     swing_from_estimate: bool = True  # swing leg IK from the estimated pelvis pose
@@ -324,18 +326,19 @@ class WalkParams:
 
     @classmethod
     def fast_gait(cls) -> "WalkParams":
-        """The fast gait (``walk_notes.md``, speed rounds 11–12, stops 13–14): 0.45 m steps (0.40 m carrying a known
-        load) with 0.65 s single support, speeding up by at most 0.2 m of lead per step after a turn, turns of
-        0.8 / 0.5 rad per step from standing (0.5 / 0.3 while walking) with the whole-body yaw spread over the swing,
-        the DCM feedback on the momentum-corrected DCM outside catches, the momentum-corrected push trigger and its
-        catch terms (quick steps after a catch at most 0.40 m), a double support that follows the DCM after a catch,
-        a blocked-swing test that discounts the swing's own inertia, and the slope's in-swing step limit. Table
+        """The fast gait (``walk_notes.md``, speed rounds 11–13, stops 13–15): 0.45 m steps (0.35 m carrying a load,
+        its mass known or not) with 0.65 s single support, speeding up by at most 0.2 m of lead per step after a
+        turn, turns of 0.8 / 0.5 rad per step from standing (0.5 / 0.3 while walking) with the whole-body yaw spread
+        over the swing, the DCM feedback on the momentum-corrected DCM outside catches, the momentum-corrected push
+        trigger and its catch terms (quick steps after a catch at most 0.40 m), a double support that follows the DCM
+        after a catch, a blocked-swing test that discounts the swing's own inertia, and the slope's in-swing step
+        limit. Table
         seeds: every count met, random targets 20/20 at 0.408 m/s (defaults 0.296), glass 8/10, obstacles 8/10, the
         other groups 10/10; fresh seeds: random targets 20–39 / 40–59 20/20 at 0.404 / 0.43 m/s, partial autonomy
         10–39 30/30, push front and back 10–19 10/10, glass 8/10, obstacles 9/10. Less robust than the defaults
         elsewhere, so not the default: the same push at nine phases (seeds 0–5) is caught 36/54 from behind and 40/54
-        from the front (defaults 45 and 48), and an unmodelled 3 kg in the hands is carried in 5/10 walks (defaults
-        10/10)."""
+        from the front (defaults 45 and 48). Carrying (2.5 m, the palms 0.45 m ahead): a known 5 kg 20/20, an
+        unmodelled 3 kg 30/30 (seeds 0–29), an unmodelled 4 kg 6/10."""
         p = cls()
         return replace(p, recover_trigger_momentum=True, recover_min_lead=0.10, swing_block_no_later=True,
                        recover_capture_omega=0.8, limits=replace(p.limits, max_forward=0.45, max_turn_out=0.8,
@@ -344,4 +347,4 @@ class WalkParams:
                        timing=replace(p.timing, ss_time=0.65), slope_limit_phase=0.3, slope_ss_time=0.70,
                        pelvis_yaw_lift=0.0, swing_yaw_lift=0.0, recover_clip_turn=True,
                        recover_ds_land_lead=0.02, recover_ds_land_catch_only=True, max_lead_increase=0.2,
-                       carry_max_forward=0.40, swing_block_inertia=4.0)
+                       carry_max_forward=0.35, swing_block_inertia=4.0)

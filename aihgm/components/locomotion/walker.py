@@ -78,7 +78,9 @@ class WalkingController:
     """Walks the pelvis to ``set_target(x, y, heading)`` and stands there; arms follow ``set_arms``."""
 
     def __init__(self, joints: tuple[str, ...], params: WalkParams = WalkParams(), start=(0.0, 0.0, 0.0),
-                 arm_setpoints: dict | None = None, payload_kg: float = 0.0):
+                 arm_setpoints: dict | None = None, payload_kg: float = 0.0, carrying: bool | None = None):
+        """``payload_kg``: a carried load's mass, put in the model; ``carrying``: whether the hands carry a load at
+        all, its mass modelled or not (None: when ``payload_kg`` is)."""
         self.joints = tuple(joints)
         self.kin = RobotKinematics(self.joints, payload_kg)  # a carried load the task declares is in the model
         self.stump = self.kin.amputated  # legs ending in a stump (a point contact, no F/T sensor)
@@ -97,7 +99,8 @@ class WalkingController:
                              # the stop's closing step and turning steps' timing of before
                              recover_cop_weight=0.0, recover_momentum=False, recover_share=1.0,
                              final_skip_travel=0.0, turn_step_ss_time=None)
-        if payload_kg and params.carry_max_forward is not None:  # carrying a known load: shorter steps
+        carrying = bool(payload_kg) if carrying is None else carrying
+        if carrying and params.carry_max_forward is not None:  # carrying a load: shorter steps
             params = replace(params, limits=replace(params.limits, max_forward=min(params.limits.max_forward,
                                                                                   params.carry_max_forward)))
         self.p = params
