@@ -7,6 +7,7 @@ at reset, with the soles resting on the ground. Everything is addressed by name.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
@@ -70,6 +71,7 @@ class Simulator:
         self._imu_accelerometer = self._sensor["pelvis_imu:accelerometer"]
         self._imu_orientation = self._sensor["pelvis_imu:orientation"]
         self._negative_effort = -self.effort
+        self._zero_torque = np.zeros(len(self.joints))
         # the encoders' and velocity sensors' noise, drawn NOISE_BLOCK steps at a time (the same stream, in the same
         # order, as one draw per channel per step)
         self._noise_scale = np.array([s for s in (self.encoder_noise, self.velocity_noise) if s > 0])[:, None]
@@ -163,7 +165,7 @@ class Simulator:
         torque = np.asarray(torque, dtype=float)
         if torque.shape != (len(self.joints),):
             raise ValueError(f"torque must have shape ({len(self.joints)},) for joints {self.joints}, got {torque.shape}")
-        if not np.isfinite(torque).all():
+        if math.isnan(torque.dot(self._zero_torque)):  # 0·τ is NaN exactly when some τ is NaN or ±inf
             raise ValueError("torque contains NaN or inf")
         torque = np.minimum(np.maximum(torque, self._negative_effort), self.effort)  # (np.clip's wrapper costs more)
         speed = self.data.qvel[self._qvel_at]

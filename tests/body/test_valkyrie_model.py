@@ -110,3 +110,20 @@ def test_velocity_limits_live_in_the_model_and_bind_the_drives():
     torque[elbow] = -50.0
     sim.step(torque)
     assert sim.data.ctrl[sim._actuator[elbow]] == -50.0  # braking is allowed
+
+
+@pytest.mark.filterwarnings("ignore:invalid value encountered in dot:RuntimeWarning")
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_a_torque_that_is_not_finite_or_of_the_wrong_shape_is_refused(bad):
+    from aihgm.sim.simulator import Simulator
+    from aihgm.worlds import build_world
+
+    sim = Simulator(build_world("flat"))
+    torque = np.zeros(len(sim.joints))
+    torque[4] = bad
+    with pytest.raises(ValueError, match="NaN or inf"):
+        sim.step(torque)
+    with pytest.raises(ValueError, match="torque must have shape"):
+        sim.step(np.zeros(len(sim.joints) + 1))
+    sim.step(np.full(len(sim.joints), 1e308))  # finite, however large: clipped at the effort limits
+    np.testing.assert_array_equal(sim.data.ctrl[sim._actuator], sim.effort)
