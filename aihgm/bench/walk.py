@@ -3,7 +3,7 @@
 Both on one thread. The walking run is the full loop of ``aihgm run walk`` (sensing, the 25 Hz walker with its
 estimator, IK and feedforward, the 500 Hz joint impedance, physics); the baseline steps the same compiled world
 with zero torque from the same start (it falls, which costs MuJoCo a little more contact work, so the ratio is
-conservative).
+conservative). The two alternate in ``BLOCKS`` blocks of the run, so that a host busy for part of it slows both.
 """
 
 from __future__ import annotations
@@ -18,6 +18,8 @@ import time
 import mujoco
 import numpy as np
 
+BLOCKS = 20  # raw stepping and the walking run alternate in this many blocks
+
 
 def run(quick: bool = False) -> dict:
     from aihgm.tasks.walk import WalkRun
@@ -30,15 +32,16 @@ def run(quick: bool = False) -> dict:
     raw = mujoco.MjData(model)
     raw.qpos[:], raw.qvel[:] = data.qpos, data.qvel
     mujoco.mj_forward(model, raw)
-    t0 = time.perf_counter()
-    for _ in range(steps):
-        mujoco.mj_step(model, raw)
-    raw_wall = time.perf_counter() - t0
     walk.walker.set_target(2.0, 0.0)
-    t0 = time.perf_counter()
-    for _ in range(steps):
-        walk.step()
-    walk_wall = time.perf_counter() - t0
+    raw_wall = walk_wall = 0.0
+    for block in np.array_split(np.arange(steps), BLOCKS):  # interleaved, so a busy host slows both alike
+        t0 = time.perf_counter()
+        for _ in block:
+            mujoco.mj_step(model, raw)
+        t1 = time.perf_counter()
+        for _ in block:
+            walk.step()
+        raw_wall, walk_wall = raw_wall + t1 - t0, walk_wall + time.perf_counter() - t1
     sim_time = steps * walk.sim.dt
     return {
         "benchmark": "walk", "simulated_s": sim_time, "steps": steps,

@@ -27,8 +27,8 @@ import numpy as np
 import pinocchio as pin
 
 from aihgm.body.valkyrie_table import PELVIS_IMU
-from aihgm.components.locomotion.leg_ik import (SIDES, STUMP_RADIUS, RobotKinematics, cross3, plane_height,
-                                                quat_wxyz_to_matrix)
+from aihgm.components.locomotion.leg_ik import SIDES, STUMP_RADIUS, RobotKinematics, plane_height, quat_wxyz_to_matrix
+from aihgm.components.locomotion.small_linalg import cross3, lstsq
 
 
 IMU_OFFSET = np.array(PELVIS_IMU)  # the pelvis IMU's site in the pelvis frame
@@ -251,12 +251,12 @@ class BaseEstimator:
             A.append(wgt * J[:, :3]), b.append(-wgt * (J @ v))
             feet[s] = (wgt, J[:, :3], -(J @ v))
         A, b = np.vstack(A), np.concatenate(b)
-        v_local = np.linalg.lstsq(A, b, rcond=None)[0]  # base linear velocity in the pelvis frame
+        v_local = lstsq(A, b)  # base linear velocity in the pelvis frame
         for s in SIDES:
             self.contact_age[s] = self.contact_age[s] + 1 if self.contact[s] else 0
         self.kinematic_velocity = R @ v_local
         if self.fusion is not None:
-            self.foot_velocities = {s: (wgt, R @ np.linalg.lstsq(Js, bs, rcond=None)[0])
+            self.foot_velocities = {s: (wgt, R @ lstsq(Js, bs))
                                     for s, (wgt, Js, bs) in feet.items()}
             v_local = R.T @ self._fuse(prop, R, R @ v_local, omega)
         v[:3] = v_local

@@ -15,6 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from aihgm.components.locomotion.small_linalg import solve
+
 
 @dataclass(frozen=True)
 class Timing:
@@ -123,7 +125,7 @@ def _quintic_coefficients(p0, v0, p1, T):
     T = max(T, 1e-6)
     A = np.array([[T**3, T**4, T**5], [3 * T**2, 4 * T**3, 5 * T**4], [6 * T, 12 * T**2, 20 * T**3]])
     rhs = np.stack([p1 - p0 - v0 * T, -v0, np.zeros_like(p0)])
-    return np.linalg.solve(A, rhs)
+    return solve(A, rhs)
 
 
 def zmp_knots(t0: float, zmp_now, steps: list[Step], final_midpoint, end_time: float) -> np.ndarray:

@@ -15,6 +15,7 @@ import numpy as np
 import pinocchio as pin
 
 from aihgm.body.pinocchio_model import load_pinocchio
+from aihgm.components.locomotion.small_linalg import solve
 
 LEG_JOINTS = ("HipYaw", "HipRoll", "HipPitch", "KneePitch", "AnklePitch", "AnkleRoll")
 SIDES = ("left", "right")
@@ -33,13 +34,6 @@ def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
 def plane_height(point, normal, x: float, y: float) -> float:
     """Height at (x, y) of the plane through ``point`` with ``normal``: z = z₀ − (n_x (x − x₀) + n_y (y − y₀)) / n_z."""
     return point[2] - (normal[0] * (x - point[0]) + normal[1] * (y - point[1])) / normal[2]
-
-
-def cross3(a, b) -> np.ndarray:
-    """a × b of two 3-vectors (the same arithmetic as ``np.cross``, without its 60 µs of wrapper per call)."""
-    a0, a1, a2 = a
-    b0, b1, b2 = b
-    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
 
 
 def quat_wxyz_to_matrix(q: np.ndarray) -> np.ndarray:
@@ -165,7 +159,7 @@ class LegIK:
                 e = pin.log6(d.oMf[fid].actInv(M_d)).vector
                 self.error[s] = float(np.linalg.norm(e))
                 J = pin.getFrameJacobian(m, d, fid, pin.ReferenceFrame.LOCAL)[:, kin.leg_v[s]]
-                dq = np.linalg.solve(J.T @ J + self._damping_matrix, J.T @ e)
+                dq = solve(J.T @ J + self._damping_matrix, J.T @ e)
                 idx = kin.leg_q[s]
                 q[idx] = np.minimum(np.maximum(q[idx] + dq, kin.lower[idx]), kin.upper[idx])
         return q[kin.q_index].copy()

@@ -34,11 +34,15 @@ from aihgm.components.locomotion.com_plan import dcm_offset
 from aihgm.components.locomotion.estimator import BaseEstimator, VelocityFusion
 from aihgm.components.locomotion.footsteps import Foothold, StepLimits, next_footstep, other, rot, wrap
 from aihgm.components.locomotion.impulse import ImpulseObserver
-from aihgm.components.locomotion.leg_ik import SIDES, LegIK, RobotKinematics, cross3, plane_height, rpy_matrix, yaw_matrix
+from aihgm.components.locomotion.leg_ik import SIDES, LegIK, RobotKinematics, plane_height, rpy_matrix, yaw_matrix
 from aihgm.components.locomotion.params import WalkParams
 from aihgm.components.locomotion.preview import GRAVITY, DCMPlanTracker, PreviewController
+from aihgm.components.locomotion.small_linalg import cross3, solve
 from aihgm.components.locomotion.sole import SOLE_MAX, SOLE_MIN, admit_sole_tilt, sole_cop
 from aihgm.components.locomotion.wbik import WholeBodyIK
+
+
+_SWING_DAMPING = 1e-4 * np.eye(6)  # λ²I of the swing leg's acceleration solve
 
 
 @dataclass
@@ -998,7 +1002,7 @@ class WalkingController:
         q = self.leg_ik.q if p.swing_from_estimate else self.ik.q
         pin.computeJointJacobians(m, d, q)
         J = pin.getFrameJacobian(m, d, kin.sole[swing.side], pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[:, kin.leg_v[swing.side]]
-        qdd = np.linalg.solve(J.T @ J + 1e-4 * np.eye(6), J.T @ np.array([acc[0], acc[1], acc[2], 0.0, 0.0, acc[3]]))
+        qdd = solve(J.T @ J + _SWING_DAMPING, J.T @ np.array([acc[0], acc[1], acc[2], 0.0, 0.0, acc[3]]))
         M = pin.crba(m, d, q)
         v = kin.leg_v[swing.side]
         tau_leg = M[np.ix_(v, v)] @ qdd

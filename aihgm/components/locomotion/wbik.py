@@ -20,6 +20,7 @@ import numpy as np
 import pinocchio as pin
 
 from aihgm.components.locomotion.leg_ik import SIDES, RobotKinematics
+from aihgm.components.locomotion.small_linalg import solve
 
 
 class WholeBodyIK:
@@ -38,6 +39,8 @@ class WholeBodyIK:
         self.error = np.inf
         self.com_error = np.inf
         self._damping_matrix = damping**2 * np.eye(len(self.cols))  # λ²I
+        self._attitude_rows = np.zeros((3, len(self.cols)))  # d(attitude)/dv: the free flyer's angular velocity
+        self._attitude_rows[:, 3:6] = np.eye(3)
 
     def seed(self, pelvis_pos, pelvis_R, q_joints: np.ndarray) -> None:
         self.kin.configuration(pelvis_pos, pelvis_R, q_joints, out=self.q)
@@ -76,13 +79,11 @@ class WholeBodyIK:
             Jz[0, :3] = R[2]  # d(z)/dv_lin, v_lin in the pelvis frame
             errs.append(wh * np.array([pelvis_z - q[2]]))
             rows.append(wh * Jz)
-            Ja = np.zeros((3, n))
-            Ja[:, 3:6] = np.eye(3)
             errs.append(wa * pin.log3(R.T @ R_d))
-            rows.append(wa * Ja)
+            rows.append(wa * self._attitude_rows)
             J, e = np.vstack(rows), np.concatenate(errs)
             self.error = float(np.linalg.norm(e))
-            dv_sub = np.linalg.solve(J.T @ J + self._damping_matrix, J.T @ e)
+            dv_sub = solve(J.T @ J + self._damping_matrix, J.T @ e)
             dv = np.zeros(m.nv)
             dv[self.cols] = dv_sub
             q[:] = pin.integrate(m, q, dv)
