@@ -40,13 +40,14 @@ def admit_sole_tilt(tilt, cop, planned_cop, load: float, measured, dt: float, *,
     ``follow_margin`` inside its edges) moves toward θ_m by ``follow``. The result is clipped at ±``max_tilt``.
     """
     tilt, cop = np.asarray(tilt, float), np.asarray(cop, float)
-    want = np.clip(planned_cop, SOLE_MIN + band, SOLE_MAX - band)
-    excess = cop - np.clip(cop, want - band, want + band)
+    # (clips as np.minimum(np.maximum(·)): the same numbers, without np.clip's wrapper at 25 Hz)
+    want = np.minimum(np.maximum(planned_cop, SOLE_MIN + band), SOLE_MAX - band)
+    excess = cop - np.minimum(np.maximum(cop, want - band), want + band)
     rate = load * excess / damping  # (about x: the +y side up; about y: the toe up is −pitch)
     new = tilt + dt * np.array([rate[1], -rate[0]])
     new = np.where(np.abs(new) < np.abs(tilt), tilt, new)
     measured = np.where(np.abs(measured) < deadband, 0.0, measured)  # (level ground reads 0.5–1°)
     new = np.minimum(np.maximum(new, np.minimum(measured, 0.0)), np.maximum(measured, 0.0))
-    if follow and np.all((cop > SOLE_MIN + follow_margin) & (cop < SOLE_MAX - follow_margin)):
+    if follow and ((cop > SOLE_MIN + follow_margin) & (cop < SOLE_MAX - follow_margin)).all():
         new = new + follow * (measured - new)
-    return np.clip(new, -max_tilt, max_tilt)
+    return np.minimum(np.maximum(new, -max_tilt), max_tilt)
