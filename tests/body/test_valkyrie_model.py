@@ -127,3 +127,18 @@ def test_a_torque_that_is_not_finite_or_of_the_wrong_shape_is_refused(bad):
         sim.step(np.zeros(len(sim.joints) + 1))
     sim.step(np.full(len(sim.joints), 1e308))  # finite, however large: clipped at the effort limits
     np.testing.assert_array_equal(sim.data.ctrl[sim._actuator], sim.effort)
+
+
+def test_the_joint_noise_drawn_in_blocks_is_the_stream_of_one_draw_per_channel_per_step():
+    """``sense_joints`` draws its noise ``NOISE_BLOCK`` steps at a time: the same numbers, in the same order, as an
+    encoder draw and a velocity draw at every step (so a seed's runs do not depend on the block size)."""
+    from aihgm.sim.simulator import NOISE_BLOCK, Simulator
+    from aihgm.worlds import build_world
+
+    sim = Simulator(build_world("flat"), seed=3, encoder_noise=0.001)
+    assert sim.velocity_noise > 0
+    rng, n = np.random.default_rng(3), len(sim.joints)
+    for _ in range(NOISE_BLOCK + 5):  # across a block's end
+        q, dq = sim.sense_joints()
+        np.testing.assert_array_equal(q, sim.data.qpos[sim._qpos] + rng.normal(0.0, 0.001, n))
+        np.testing.assert_array_equal(dq, sim.data.qvel[sim._qvel] + rng.normal(0.0, sim.velocity_noise, n))

@@ -895,7 +895,7 @@ class WalkingController:
                 self._turning(swing):
             yaws[self.sides.index(swing.side)] = gait.swing_yaw(swing, t, p.pelvis_yaw_lift)
         yaw = float(yaws[0] + wrap(yaws[1] - yaws[0]) / 2) if len(yaws) == 2 else float(yaws[0])
-        ground = float((self.feet['left'][2] + self.feet['right'][2]) / 2)
+        ground = float((self.feet["left"][2] + self.feet["right"][2]) / 2)
         R_pelvis = yaw_matrix(yaw)
         if self.stump and p.amputee_roll_gain and st is not None:  # roll against the measured roll
             Rl = yaw_matrix(float(np.arctan2(st.R[1, 0], st.R[0, 0]))).T @ st.R
