@@ -170,7 +170,7 @@ class Simulator:
         torque = np.minimum(np.maximum(torque, self._negative_effort), self.effort)  # (np.clip's wrapper costs more)
         speed = self.data.qvel[self._qvel_at]
         at_limit = np.abs(speed) >= self.velocity_limit
-        if at_limit.any():
+        if np.count_nonzero(at_limit):  # (cheaper than .any() at 500 Hz)
             torque[at_limit & (torque * speed > 0)] = 0.0
         self.data.ctrl[self._ctrl_at] = torque
         for mechanism in self.world.mechanisms:
