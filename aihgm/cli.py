@@ -98,7 +98,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--heading", type=float, default=None, help="walk: final heading in radians")
     run.add_argument("--gait", default="default", choices=["default", "fast"],
                      help="walk: the default gait, or the faster one (0.408 m/s on the table's random targets, 0.404 "
-                          "and 0.43 on fresh seeds; less robust to pushes at some phases and to unmodelled loads)")
+                          "and 0.43 on fresh seeds; less robust to pushes at some phases)")
+    run.add_argument("--unmodelled-load", action="store_true",
+                     help="walk: leave the carried load's mass (--perturb load=KG) out of the walker's model, so that "
+                          "feedback alone carries it (default: the walker knows the box it holds)")
     run.set_defaults(func=_run)
 
     bench = sub.add_parser("bench", help="benchmarks against a baseline measured in the same run")

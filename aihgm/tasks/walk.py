@@ -132,7 +132,8 @@ def run(seed: int = 0, duration: float | None = None, perturbations=(), out_dir=
     gait = extra.get("gait") or "default"
     if gait not in GAITS:
         raise ValueError(f"walk: --gait must be one of {sorted(GAITS)}, got {gait!r}")
-    walk = WalkRun(seed, perturbations, params=GAITS[gait](), hands=hands)
+    walk = WalkRun(seed, perturbations, params=GAITS[gait](), hands=hands,
+                   payload_kg=0.0 if extra.get("unmodelled_load") else None)
     sim, walker = walk.sim, walk.walker
     x0, y0, _ = walk.world.start
     distance = float(np.hypot(tx - x0, ty - y0))

@@ -1,5 +1,7 @@
 """A short walking run through the task module: it steps forward, its estimate follows the truth, and it reports."""
 
+import json
+
 import numpy as np
 import pytest
 
@@ -126,3 +128,16 @@ def test_the_fast_gait_walks_faster_and_rejects_unknown_gaits(tmp_path):
     assert times["fast"] < 0.9 * times["default"]
     with pytest.raises(ValueError, match="gait"):
         walk.run(seed=0, out_dir=str(tmp_path / "x"), extra={"target": "2,0", "gait": "sprint"})
+
+
+def test_the_cli_carries_an_unmodelled_load_with_the_fast_gait(tmp_path):
+    """``aihgm run walk --gait fast --perturb load=3 --unmodelled-load`` with the palms held ahead: the walker's model
+    lacks the 3 kg (``payload_known_kg`` 0), it takes its carrying steps and arrives."""
+    from aihgm.cli import main
+
+    argv = ["run", "walk", "--gait", "fast", "--target", "2.5,0", "--right", "0.45,-0.25,0.05", "--left",
+            "0.45,0.25,0.05", "--perturb", "load=3", "--unmodelled-load", "--seed", "2", "--out", str(tmp_path), "--json"]
+    assert main(argv) == 0
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["success"] and not summary["fell"] and summary["payload_known_kg"] == 0.0
+    assert max(summary["hand_error_m"].values()) < 0.03
