@@ -334,7 +334,8 @@ class WalkParams:
         after a catch, a blocked-swing test that discounts the swing's own inertia, and the slope's in-swing step
         limit. Table seeds: every count met, random targets 20/20 at 0.408 m/s (defaults 0.296), glass 8/10,
         obstacles 8/10, the other groups 10/10; fresh seeds: random targets 20–39 / 40–59 20/20 at 0.404 / 0.43 m/s,
-        partial autonomy 10–39 30/30, push front and back 10–19 10/10, glass 8/10, obstacles 9/10. Carrying (2.5 m,
+        partial autonomy 10–39 30/30 (40–69 28/30), push front and back 10–19 10/10, glass 8/10, obstacles 9/10
+        (20–29: glass 9/10, obstacles 8/10, push, incline and amputee 10/10). Carrying (2.5 m,
         the palms 0.45 m ahead): a known 5 kg 20/20, an unmodelled 3 kg 30/30 (seeds 0–29), an unmodelled 4 kg 6/10.
         Less robust than the defaults elsewhere, so not the default: the same push at nine phases (seeds 0–5) is
         caught 36/54 from behind and 40/54 from the front (defaults 45 and 48)."""
