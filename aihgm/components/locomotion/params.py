@@ -225,7 +225,7 @@ class WalkParams:
     # (None: as ``limits``). The fast gait with the hands 0.45 m ahead, walks of 2.5 m: a known 5 kg fell in 1 of 5 at
     # 0.45 m steps (a sagittal catch chain running ahead), 20/20 at 0.40 m and at 0.35 m (seeds 0–19); an unmodelled
     # 3 kg (the DCM running ahead and outward as the plan slows for the stop) 8/20 at 0.45 m, 15/20 at 0.40 m,
-    # 30/30 at 0.35 m (seeds 0–29); an unmodelled 4 kg 6/10 at 0.35 m
+    # 40/40 at 0.35 m (seeds 0–39); an unmodelled 4 kg 6/10 at 0.35 m
     carry_max_forward: float | None = None  # m
     swing_inertia_ff: float = 1.0  # swing leg feedforward M_leg q̈_d for the planned sole acceleration (0: off)
     swing_from_estimate: bool = True  # swing leg IK from the estimated pelvis pose
@@ -335,8 +335,8 @@ class WalkParams:
         limit. Table seeds: every count met, random targets 20/20 at 0.408 m/s (defaults 0.296), glass 8/10,
         obstacles 8/10, the other groups 10/10; fresh seeds: random targets 20–39 / 40–59 20/20 at 0.404 / 0.43 m/s,
         partial autonomy 10–39 30/30 (40–69 28/30), push front and back 10–19 10/10, glass 8/10, obstacles 9/10
-        (20–29: glass 9/10, obstacles 8/10, push, incline and amputee 10/10). Carrying (2.5 m,
-        the palms 0.45 m ahead): a known 5 kg 20/20, an unmodelled 3 kg 30/30 (seeds 0–29), an unmodelled 4 kg 6/10.
+        (20–29: glass 9/10, obstacles 8/10, push, incline and amputee 10/10). Carrying (2.5 m, the palms 0.45 m
+        ahead): a known 5 kg 30/30 (seeds 0–19, 30–39), an unmodelled 3 kg 40/40 (0–39), an unmodelled 4 kg 6/10.
         Less robust than the defaults elsewhere, so not the default: the same push at nine phases (seeds 0–5) is
         caught 36/54 from behind and 40/54 from the front (defaults 45 and 48)."""
         p = cls()
