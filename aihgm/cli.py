@@ -96,9 +96,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="reach: minimum-jerk MPC (default) or the target sent straight to IK (baseline)")
     run.add_argument("--target", default=None, help="walk: pelvis target X,Y")
     run.add_argument("--heading", type=float, default=None, help="walk: final heading in radians")
-    run.add_argument("--gait", default="default", choices=["default", "fast"],
-                     help="walk: the default gait, or the faster one (0.408 m/s on the table's random targets, 0.404 "
-                          "and 0.43 on fresh seeds; less robust to pushes at some phases)")
+    run.add_argument("--gait", default="fast", choices=["fast", "steady"],
+                     help="walk: the fast gait (default: 0.41 m/s on the table's random targets) or the steady one "
+                          "(0.30 m/s; catches a push at more phases of the gait)")
     run.add_argument("--unmodelled-load", action="store_true",
                      help="walk: leave the carried load's mass (--perturb load=KG) out of the walker's model, so that "
                           "feedback alone carries it (default: the walker knows the box it holds)")

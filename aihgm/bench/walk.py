@@ -1,9 +1,10 @@
 """Benchmark: the walking run's real-time factor next to raw ``mj_step`` of the same model, in the same run.
 
-Both on one thread. The walking run is the full loop of ``aihgm run walk`` (sensing, the 25 Hz walker with its
-estimator, IK and feedforward, the 500 Hz joint impedance, physics); the baseline steps the same compiled world
-with zero torque from the same start (it falls, which costs MuJoCo a little more contact work, so the ratio is
-conservative). The two alternate in ``BLOCKS`` blocks of the run, so that a host busy for part of it slows both.
+Both on one thread. The walking run is the full loop of ``aihgm run walk`` with its default gait (sensing, the 25 Hz
+walker with its estimator, IK and feedforward, the 500 Hz joint impedance, physics); the baseline steps the same
+compiled world with zero torque from the same start (it falls, which costs MuJoCo a little more contact work, so the
+ratio is conservative). The two alternate in ``BLOCKS`` blocks of the run, so that a host busy for part of it slows
+both.
 """
 
 from __future__ import annotations
@@ -22,10 +23,10 @@ BLOCKS = 20  # raw stepping and the walking run alternate in this many blocks
 
 
 def run(quick: bool = False) -> dict:
-    from aihgm.tasks.walk import WalkRun
+    from aihgm.tasks.walk import DEFAULT_GAIT, GAITS, WalkRun
 
     seconds = 2.0 if quick else 6.0
-    walk = WalkRun(seed=0)
+    walk = WalkRun(seed=0, params=GAITS[DEFAULT_GAIT]())
     model, data = walk.sim.model, walk.sim.data
     steps = int(round(seconds / walk.sim.dt))
     # raw MuJoCo on a copy of the same state
@@ -44,7 +45,7 @@ def run(quick: bool = False) -> dict:
         raw_wall, walk_wall = raw_wall + t1 - t0, walk_wall + time.perf_counter() - t1
     sim_time = steps * walk.sim.dt
     return {
-        "benchmark": "walk", "simulated_s": sim_time, "steps": steps,
+        "benchmark": "walk", "gait": DEFAULT_GAIT, "simulated_s": sim_time, "steps": steps,
         "raw_mj_step_rtf": round(sim_time / raw_wall, 2), "raw_steps_per_s": round(steps / raw_wall),
         "walking_run_rtf": round(sim_time / walk_wall, 2),
         "walking_over_raw": round(raw_wall / walk_wall, 3),

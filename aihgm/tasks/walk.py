@@ -28,7 +28,10 @@ SUCCESS_RADIUS = 0.25  # m
 SETTLE_TIME = 1.0  # s standing at the target before the run ends
 ENCODER_NOISE = 1e-3  # rad
 DEFAULT_TARGET = (2.0, 0.0)
-GAITS = {"default": WalkParams, "fast": WalkParams.fast_gait}  # ``--gait`` (the fast one: less robust to pushes)
+# ``--gait``: the fast gait (0.45 m steps, the issue's ≥ 0.4 m/s) or the steady one (``WalkParams()``, ``WalkRun``'s
+# default: 0.30 m steps, which catch a push at more phases of the gait)
+GAITS = {"fast": WalkParams.fast_gait, "steady": WalkParams}
+DEFAULT_GAIT = "fast"
 
 
 def start_pose(seed: int) -> dict[str, float]:
@@ -76,7 +79,7 @@ class WalkRun:
                  hands: dict | None = None, payload_kg: float | None = None):
         self.world = build_world(world, list(perturbations))
         self.sim = Simulator(self.world, seed=seed, encoder_noise=ENCODER_NOISE, pose=start_pose(seed))
-        declared = sum(float(p.value) for p in self.world.perturbations if p.name == "load")
+        declared = sum((float(p.value) for p in self.world.perturbations if p.name == "load"), 0.0)
         self.payload_kg = declared if payload_kg is None else float(payload_kg)
         self.walker = WalkingController(self.sim.joints, params or WalkParams(), start=self.world.start,
                                         arm_setpoints=arm_setpoints, payload_kg=self.payload_kg, carrying=declared > 0)
@@ -129,7 +132,7 @@ def run(seed: int = 0, duration: float | None = None, perturbations=(), out_dir=
     tx, ty = parse_target(extra.get("target"))
     heading = extra.get("heading")
     hands = {side: parse_point(extra.get(side), side) for side in SIDES}
-    gait = extra.get("gait") or "default"
+    gait = extra.get("gait") or DEFAULT_GAIT
     if gait not in GAITS:
         raise ValueError(f"walk: --gait must be one of {sorted(GAITS)}, got {gait!r}")
     walk = WalkRun(seed, perturbations, params=GAITS[gait](), hands=hands,

@@ -4,7 +4,7 @@ The table pushes (``push=100``, 66.7 N·s) at 3.0 s only, one phase of the gait;
 … 3.8 s, from behind and from the front, for seeds 0–5 (54 walks of 4 m per side and gait). Success as in the table.
 Resumable like walk_table.py.
 
-    python paper/robustness/push_sweep.py [--gait default|fast] [--side back|front]
+    python paper/robustness/push_sweep.py [--gait fast|steady] [--side back|front]
 """
 
 from __future__ import annotations

@@ -1,10 +1,11 @@
-"""Robustness counts of the walking controller (issue 6): writes walk_table.json (every trial) and walk_table.md.
+"""Robustness counts of the walking controller (issue 6): writes walk_table_GAIT.json (every trial) and .md.
 
 Resumable: each trial's result is written to the JSON as soon as it finishes; a rerun skips finished trials.
 
-    python paper/robustness/walk_table.py [--only GROUP] [--seeds N] [--gait fast]
+    python paper/robustness/walk_table.py [--only GROUP] [--seeds N] [--gait fast|steady]
 
-``--gait fast`` (:meth:`WalkParams.fast_gait`) writes walk_table_fast.json / .md instead.
+The gait is that of ``aihgm run walk --gait``: the fast one by default (:meth:`WalkParams.fast_gait`,
+walk_table_fast.json / .md), or the steady one (``WalkParams()``, walk_table_steady.json / .md).
 
 Groups: random targets (20 seeds, 1–5 m at any bearing), then walking 4 m under each perturbation (10 seeds):
 push from the front / back (push=100 at 3 s), incline 5°, glass 0.3, obstacles, right foot amputated; and partial
@@ -23,15 +24,14 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
 from aihgm.tasks.episode import FALL_PELVIS_HEIGHT, FALL_TILT  # noqa: E402
-from aihgm.tasks.walk import GAITS, SETTLE_TIME, SUCCESS_RADIUS, WalkRun  # noqa: E402
+from aihgm.tasks.walk import DEFAULT_GAIT, GAITS, SETTLE_TIME, SUCCESS_RADIUS, WalkRun  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 
 
-def outputs(gait: str = "default") -> tuple[Path, Path]:
+def outputs(gait: str = DEFAULT_GAIT) -> tuple[Path, Path]:
     """The table's JSON (every trial) and Markdown for ``gait``."""
-    stem = "walk_table" if gait == "default" else f"walk_table_{gait}"
-    return HERE / f"{stem}.json", HERE / f"{stem}.md"
+    return HERE / f"walk_table_{gait}.json", HERE / f"walk_table_{gait}.md"
 
 
 GROUPS = {
@@ -81,7 +81,7 @@ def walk_to(run: WalkRun, target, duration: float) -> tuple[bool, float | None, 
     return fell is None and arrived is not None and error <= SUCCESS_RADIUS, arrived, fell, error
 
 
-def trial(group: str, seed: int, gait: str = "default", perturb: list[str] | None = None) -> dict:
+def trial(group: str, seed: int, gait: str = DEFAULT_GAIT, perturb: list[str] | None = None) -> dict:
     """One trial of ``group`` with ``gait``; ``perturb`` replaces the group's perturbations (the push sweep)."""
     spec = GROUPS[group]
     run = WalkRun(seed, spec["perturb"] if perturb is None else perturb, params=GAITS[gait]())
@@ -119,9 +119,9 @@ def run_resumable(path: Path, jobs) -> dict:
     return results
 
 
-def write_md(results: dict, gait: str = "default") -> None:
+def write_md(results: dict, gait: str = DEFAULT_GAIT) -> None:
     out_json, out_md = outputs(gait)
-    command = "walk_table.py" + ("" if gait == "default" else f" --gait {gait}")
+    command = "walk_table.py" + ("" if gait == DEFAULT_GAIT else f" --gait {gait}")
     lines = [f"# Walking controller: robustness counts (issue 6), {gait} gait", "",
              f"Measured with `paper/robustness/{command}`; every trial is in `{out_json.name}`.", "",
              "| condition | seeds run | successes | target | met | falls | mean speed of successes (m/s) |",
@@ -144,7 +144,7 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--only", default=None, choices=list(GROUPS))
     parser.add_argument("--seeds", type=int, default=None, help="run only the first N seeds of each group")
-    parser.add_argument("--gait", default="default", choices=sorted(GAITS))
+    parser.add_argument("--gait", default=DEFAULT_GAIT, choices=sorted(GAITS))
     args = parser.parse_args()
     out_json, out_md = outputs(args.gait)
     jobs = [(f"{group}/{seed}", lambda group=group, seed=seed: trial(group, seed, args.gait))

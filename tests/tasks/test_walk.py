@@ -118,16 +118,25 @@ def test_set_arms_names_only_upper_body_joints():
         run.walker.set_arms({"leftWrist": 0.3})
 
 
-def test_the_fast_gait_walks_faster_and_rejects_unknown_gaits(tmp_path):
-    """``--gait fast`` (:meth:`WalkParams.fast_gait`): the same 2 m walk, to success, in less time than the default."""
+def test_the_default_fast_gait_walks_faster_than_the_steady_one_and_unknown_gaits_are_refused(tmp_path):
+    """``aihgm run walk`` walks the fast gait (:meth:`WalkParams.fast_gait`) unless ``--gait steady`` (``WalkParams()``):
+    the same 2 m walk, to success, in less time; the CLI offers exactly the task's gaits."""
+    from aihgm.cli import build_parser
+
     times = {}
-    for gait in ("default", "fast"):
-        summary = walk.run(seed=0, out_dir=str(tmp_path / gait), extra={"target": "2,0", "gait": gait})
-        assert summary["success"] and not summary["fell"] and summary["gait"] == gait
+    for gait in (None, "steady"):
+        summary = walk.run(seed=0, out_dir=str(tmp_path / str(gait)), extra={"target": "2,0", "gait": gait})
+        assert summary["success"] and not summary["fell"] and summary["gait"] == (gait or "fast")
         times[gait] = summary["time_to_target_s"]
-    assert times["fast"] < 0.9 * times["default"]
+    assert times[None] < 0.9 * times["steady"]
     with pytest.raises(ValueError, match="gait"):
         walk.run(seed=0, out_dir=str(tmp_path / "x"), extra={"target": "2,0", "gait": "sprint"})
+    parser = build_parser()
+    assert parser.parse_args(["run", "walk"]).gait == walk.DEFAULT_GAIT
+    for gait in walk.GAITS:
+        assert parser.parse_args(["run", "walk", "--gait", gait]).gait == gait
+    with pytest.raises(SystemExit):
+        parser.parse_args(["run", "walk", "--gait", "sprint"])
 
 
 def test_the_cli_carries_an_unmodelled_load_with_the_fast_gait(tmp_path):

@@ -12,6 +12,10 @@ from aihgm.components.locomotion.footsteps import StepLimits
 
 @dataclass(frozen=True)
 class WalkParams:
+    """The steady gait (0.30 m steps, 0.30 m/s), the default of ``WalkingController`` and ``WalkRun``;
+    ``aihgm run walk`` walks :meth:`fast_gait` unless ``--gait steady``. Each default is commented with the
+    measurement that chose it."""
+
     period: float = 0.04  # s, the stability level's tick
     preview_dt: float = 0.01  # s, the preview controller's sample
     preview_time: float = 1.6  # s
@@ -337,8 +341,8 @@ class WalkParams:
         partial autonomy 10–39 30/30 (40–69 28/30), push front and back 10–19 10/10, glass 8/10, obstacles 9/10
         (20–29: glass 9/10, obstacles 8/10, push, incline and amputee 10/10). Carrying (2.5 m, the palms 0.45 m
         ahead): a known 5 kg 30/30 (seeds 0–19, 30–39), an unmodelled 3 kg 40/40 (0–39), an unmodelled 4 kg 6/10.
-        Less robust than the defaults elsewhere, so not the default: the same push at nine phases (seeds 0–5) is
-        caught 36/54 from behind and 40/54 from the front (defaults 45 and 48)."""
+        ``aihgm run walk`` walks it unless ``--gait steady`` (the defaults of this class, which catch the same push at
+        more of nine phases, seeds 0–5: 45/54 from behind and 48/54 from the front, against 36 and 40)."""
         p = cls()
         return replace(p, recover_trigger_momentum=True, recover_min_lead=0.10, swing_block_no_later=True,
                        recover_capture_omega=0.8, limits=replace(p.limits, max_forward=0.45, max_turn_out=0.8,
