@@ -47,7 +47,7 @@ def _loop_steps_per_second(steps: int) -> float:
     start = time.perf_counter()
     for _ in range(steps):
         sim.step(level.step(*sim.sense_joints(), q_set))
-        sim.pelvis_position(), sim.pelvis_tilt()  # the episode's fall check
+        sim.pelvis_height(), sim.pelvis_tilt()  # the episode's fall check
     return steps / (time.perf_counter() - start)
 
 

@@ -1,10 +1,10 @@
 """Benchmark: the walking run's real-time factor next to raw ``mj_step`` of the same model, in the same run.
 
 Both on one thread. The walking run is the full loop of ``aihgm run walk`` with its default gait (sensing, the 25 Hz
-walker with its estimator, IK and feedforward, the 500 Hz joint impedance, physics); the baseline steps the same
-compiled world with zero torque from the same start (it falls, which costs MuJoCo a little more contact work, so the
-ratio is conservative). The two alternate in ``BLOCKS`` blocks of the run, so that a host busy for part of it slows
-both.
+walker with its estimator, IK and feedforward, the 500 Hz joint impedance, physics, and the episode's fall check and
+log after each step); the baseline steps the same compiled world with zero torque from the same start (it falls,
+which costs MuJoCo a little more contact work, so the ratio is conservative). The two alternate in ``BLOCKS`` blocks
+of the run, so that a host busy for part of it slows both.
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ import os
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
+import tempfile
 import time
 
 import mujoco
@@ -23,6 +24,7 @@ BLOCKS = 20  # raw stepping and the walking run alternate in this many blocks
 
 
 def run(quick: bool = False) -> dict:
+    from aihgm.tasks.episode import Episode
     from aihgm.tasks.walk import DEFAULT_GAIT, GAITS, WalkRun
 
     seconds = 2.0 if quick else 6.0
@@ -33,6 +35,7 @@ def run(quick: bool = False) -> dict:
     raw = mujoco.MjData(model)
     raw.qpos[:], raw.qvel[:] = data.qpos, data.qvel
     mujoco.mj_forward(model, raw)
+    episode = Episode("walk", walk.sim, 0, seconds, tempfile.mkdtemp(prefix="aihgm-bench-"), None)
     walk.walker.set_target(2.0, 0.0)
     raw_wall = walk_wall = 0.0
     for block in np.array_split(np.arange(steps), BLOCKS):  # interleaved, so a busy host slows both alike
@@ -42,6 +45,7 @@ def run(quick: bool = False) -> dict:
         t1 = time.perf_counter()
         for _ in block:
             walk.step()
+            episode.after_step()
         raw_wall, walk_wall = raw_wall + t1 - t0, walk_wall + time.perf_counter() - t1
     sim_time = steps * walk.sim.dt
     return {

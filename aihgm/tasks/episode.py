@@ -31,6 +31,7 @@ class Episode:
 
             self.recorder = VideoRecorder(sim.model, video)
         self.fell_at: float | None = None
+        self._step = int(round(sim.time / sim.dt))  # physics steps so far
         self.min_pelvis_height = np.inf
         self.pelvis_height_trace: list[tuple[float, float]] = []
         self._wall_start = self._wall_end = time.perf_counter()
@@ -46,16 +47,18 @@ class Episode:
 
     def after_step(self) -> bool:
         """Book-keeping after each physics step; returns False once the robot has fallen."""
-        height = float(self.sim.pelvis_position()[2])
+        sim = self.sim
+        height = sim.pelvis_height()
         self.min_pelvis_height = min(self.min_pelvis_height, height)
-        if int(round(self.sim.time / self.sim.dt)) % 25 == 0:
-            self.pelvis_height_trace.append((self.sim.time, height))
+        self._step += 1
+        if self._step % 25 == 0:
+            self.pelvis_height_trace.append((sim.time, height))
         if self.recorder is not None:
             self.recorder.maybe_capture(self.sim.data)
             self._render_time = self.recorder.render_seconds
         self._wall_end = time.perf_counter()
-        if height < FALL_PELVIS_HEIGHT or self.sim.pelvis_tilt() > FALL_TILT:
-            self.fell_at = self.sim.time
+        if height < FALL_PELVIS_HEIGHT or sim.pelvis_tilt() > FALL_TILT:
+            self.fell_at = sim.time
             return False
         return True
 

@@ -12,6 +12,8 @@ symmetric crouch of the legs and the arms' pitch) and the encoder noise.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from aihgm.body.valkyrie_table import NOMINAL_POSE
@@ -145,14 +147,14 @@ def run(seed: int = 0, duration: float | None = None, perturbations=(), out_dir=
     episode = Episode("walk", sim, seed, duration, out_dir, video)
     walker.set_target(tx, ty, heading)
     arrived_at, path = None, 0.0
-    last = sim.pelvis_position()[:2]
+    x, y, _ = sim.pelvis_position().tolist()
     for _ in episode.progress():
         walk.step()
         if not episode.after_step():
             break
-        here = sim.pelvis_position()[:2]
-        path += float(np.hypot(*(here - last)))
-        last = here
+        x_new, y_new, _ = sim.pelvis_position().tolist()  # (plain floats: this runs every 2 ms step)
+        path += math.hypot(x_new - x, y_new - y)
+        x, y = x_new, y_new
         if walker.arrived and arrived_at is None:
             arrived_at = sim.time
         elif not walker.arrived:

@@ -54,7 +54,7 @@ def random_target(seed: int) -> tuple[float, float]:
 
 def fallen(sim) -> bool:
     """The robot has fallen: its pelvis below ``FALL_PELVIS_HEIGHT`` or tilted beyond ``FALL_TILT`` (as a task run)."""
-    return sim.pelvis_position()[2] < FALL_PELVIS_HEIGHT or sim.pelvis_tilt() > FALL_TILT
+    return sim.pelvis_height() < FALL_PELVIS_HEIGHT or sim.pelvis_tilt() > FALL_TILT
 
 
 def walk_to(run: WalkRun, target, duration: float) -> tuple[bool, float | None, float | None, float]:

@@ -142,3 +142,19 @@ def test_the_joint_noise_drawn_in_blocks_is_the_stream_of_one_draw_per_channel_p
         q, dq = sim.sense_joints()
         np.testing.assert_array_equal(q, sim.data.qpos[sim._qpos] + rng.normal(0.0, 0.001, n))
         np.testing.assert_array_equal(dq, sim.data.qvel[sim._qvel] + rng.normal(0.0, sim.velocity_noise, n))
+
+
+@pytest.mark.parametrize("angle", [0.0, 0.3, 1.2, np.pi])
+def test_the_pelvis_tilt_and_height_read_from_the_simulator_state(angle):
+    """``pelvis_tilt`` is the angle between the pelvis z axis and the vertical, for a base rolled by ``angle``
+    (upside down included); ``pelvis_height`` is the pelvis origin's z (both read every step by the fall check)."""
+    from aihgm.sim.simulator import Simulator
+    from aihgm.worlds import build_world
+
+    sim = Simulator(build_world("flat"))
+    base = sim.data.qpos[sim._base_qpos:sim._base_qpos + 7]
+    base[2] = 0.7
+    base[3:] = (np.cos(angle / 2), np.sin(angle / 2), 0.0, 0.0)
+    mujoco.mj_kinematics(sim.model, sim.data)
+    assert sim.pelvis_tilt() == pytest.approx(angle, abs=1e-7)
+    assert sim.pelvis_height() == sim.pelvis_position()[2] == 0.7
