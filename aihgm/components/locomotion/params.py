@@ -337,10 +337,11 @@ class WalkParams:
         trigger and its catch terms (quick steps after a catch at most 0.40 m), a double support that follows the DCM
         after a catch, a blocked-swing test that discounts the swing's own inertia, and the slope's in-swing step
         limit. Table seeds: every count met, random targets 20/20 at 0.408 m/s (defaults 0.296), glass 8/10,
-        obstacles 8/10, the other groups 10/10; fresh seeds: random targets 20–39 / 40–59 20/20 at 0.404 / 0.43 m/s,
-        partial autonomy 10–39 30/30 (40–69 28/30), push front and back 10–19 10/10, glass 8/10, obstacles 9/10
-        (20–29: glass 9/10, obstacles 8/10, push, incline and amputee 10/10). Carrying (2.5 m, the palms 0.45 m
-        ahead): a known 5 kg 30/30 (seeds 0–19, 30–39), an unmodelled 3 kg 40/40 (0–39), an unmodelled 4 kg 6/10.
+        obstacles 8/10, the other groups 10/10. Fresh seeds: random targets 20–39 / 40–59 / 60–79 20/20 at 0.404 /
+        0.43 / 0.408 m/s; partial autonomy 97/100 over seeds 0–99; seeds 10–39 of the 4 m walks: glass 27/30,
+        obstacles 25/30, incline 28/30, push front, push back and amputee 30/30 each. Carrying (2.5 m, the palms
+        0.45 m ahead): a known 5 kg 30/30 (seeds 0–19, 30–39), an unmodelled 3 kg 40/40 (0–39), an unmodelled 4 kg
+        6/10.
         ``aihgm run walk`` walks it unless ``--gait steady`` (the defaults of this class, which catch the same push at
         more of nine phases, seeds 0–5: 45/54 from behind and 48/54 from the front, against 36 and 40)."""
         p = cls()
