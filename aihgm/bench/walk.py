@@ -35,18 +35,19 @@ def run(quick: bool = False) -> dict:
     raw = mujoco.MjData(model)
     raw.qpos[:], raw.qvel[:] = data.qpos, data.qvel
     mujoco.mj_forward(model, raw)
-    episode = Episode("walk", walk.sim, 0, seconds, tempfile.mkdtemp(prefix="aihgm-bench-"), None)
     walk.walker.set_target(2.0, 0.0)
     raw_wall = walk_wall = 0.0
-    for block in np.array_split(np.arange(steps), BLOCKS):  # interleaved, so a busy host slows both alike
-        t0 = time.perf_counter()
-        for _ in block:
-            mujoco.mj_step(model, raw)
-        t1 = time.perf_counter()
-        for _ in block:
-            walk.step()
-            episode.after_step()
-        raw_wall, walk_wall = raw_wall + t1 - t0, walk_wall + time.perf_counter() - t1
+    with tempfile.TemporaryDirectory(prefix="aihgm-bench-") as out:  # (the episode writes nothing there)
+        episode = Episode("walk", walk.sim, 0, seconds, out, None)
+        for block in np.array_split(np.arange(steps), BLOCKS):  # interleaved, so a busy host slows both alike
+            t0 = time.perf_counter()
+            for _ in block:
+                mujoco.mj_step(model, raw)
+            t1 = time.perf_counter()
+            for _ in block:
+                walk.step()
+                episode.after_step()
+            raw_wall, walk_wall = raw_wall + t1 - t0, walk_wall + time.perf_counter() - t1
     sim_time = steps * walk.sim.dt
     return {
         "benchmark": "walk", "gait": DEFAULT_GAIT, "simulated_s": sim_time, "steps": steps,
