@@ -54,7 +54,7 @@ class WalkParams:
     # lead is backward for a swing that moved back). With the fast gait G (``walk_notes.md``, pushes at speed) 0.0 m:
     # push sweeps back 26 → 45/54, front 33 → 36/54 (the lead's direction from the feet's order rather than the
     # swing's motion: back 40, front 32; a double support of 0.02 s after every catch pushed from behind: back 37,
-    # front 32, with the default gait back 45 → 16); table seeds random 20/20 at 0.335, pushes 10/10, incline, glass
+    # front 32, with the steady gait back 45 → 16); table seeds random 20/20 at 0.335, pushes 10/10, incline, glass
     # 10/10, obstacles 8/10 (G 9/10), amputee 10/10, but partial autonomy 7/10 (G 10/10; at 0.0 m the nominal
     # landing's DCM offset, ≈ 4 cm ahead, already shortens every forward double support), held out: random 20–39
     # 20/20 at 0.335, push back / front / obstacles / incline 10–19 10/10 each; 0.02 m: back 43, front 34, random
