@@ -16,6 +16,11 @@ FALL_PELVIS_HEIGHT = 0.8  # m; below this (or tilted past FALL_TILT) the robot h
 FALL_TILT = np.deg2rad(60.0)
 
 
+def fallen(sim: Simulator) -> bool:
+    """The robot has fallen: its pelvis below ``FALL_PELVIS_HEIGHT`` or tilted beyond ``FALL_TILT``."""
+    return sim.pelvis_height() < FALL_PELVIS_HEIGHT or sim.pelvis_tilt() > FALL_TILT
+
+
 class Episode:
     """Runs the physics loop of a task with a progress bar (stderr) and collects the common summary fields."""
 
@@ -54,10 +59,10 @@ class Episode:
         if self._step % 25 == 0:
             self.pelvis_height_trace.append((sim.time, height))
         if self.recorder is not None:
-            self.recorder.maybe_capture(self.sim.data)
+            self.recorder.maybe_capture(sim.data)
             self._render_time = self.recorder.render_seconds
         self._wall_end = time.perf_counter()
-        if height < FALL_PELVIS_HEIGHT or sim.pelvis_tilt() > FALL_TILT:
+        if fallen(sim):
             self.fell_at = sim.time
             return False
         return True

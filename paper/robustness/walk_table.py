@@ -23,7 +23,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
-from aihgm.tasks.episode import FALL_PELVIS_HEIGHT, FALL_TILT  # noqa: E402
+from aihgm.tasks.episode import fallen  # noqa: E402
 from aihgm.tasks.walk import DEFAULT_GAIT, GAITS, SETTLE_TIME, SUCCESS_RADIUS, WalkRun  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -52,16 +52,11 @@ def random_target(seed: int) -> tuple[float, float]:
     return float(r * np.cos(bearing)), float(r * np.sin(bearing))
 
 
-def fallen(sim) -> bool:
-    """The robot has fallen: its pelvis below ``FALL_PELVIS_HEIGHT`` or tilted beyond ``FALL_TILT`` (as a task run)."""
-    return sim.pelvis_height() < FALL_PELVIS_HEIGHT or sim.pelvis_tilt() > FALL_TILT
-
-
 def walk_to(run: WalkRun, target, duration: float) -> tuple[bool, float | None, float | None, float]:
     """Walk ``run`` to ``target`` for at most ``duration`` s: (success, arrival time, fall time, final pelvis error).
 
     Arrived: the walker standing at its target for ``SETTLE_TIME``; success: arrived, no fall, the pelvis within
-    ``SUCCESS_RADIUS``; a fall: :func:`fallen`.
+    ``SUCCESS_RADIUS``; a fall: :func:`aihgm.tasks.episode.fallen`, as in a task run.
     """
     sim, walker = run.sim, run.walker
     walker.set_target(*target)
