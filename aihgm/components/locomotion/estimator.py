@@ -287,3 +287,10 @@ class BaseEstimator:
             for s, (wgt, v_s) in self.foot_velocities.items():
                 f.correct(v_s + lever, (self.r_touchdown if s in landing else self.r_kin) / wgt)
         return (f.v if f.v is not None else v_kin + lever) - lever
+
+
+def make_estimator(kin: RobotKinematics, params) -> BaseEstimator:
+    """The base-state estimator a walking policy with :class:`~.params.WalkParams` ``params`` is tuned for."""
+    fusion = VelocityFusion(params.imu_q, params.imu_gate) if params.imu_fusion else None
+    return BaseEstimator(kin, fusion=fusion, r_kin=params.imu_r, r_touchdown=params.imu_r_touchdown,
+                         touchdown_ticks=params.imu_touchdown_ticks, period=params.period)

@@ -31,7 +31,7 @@ from aihgm.body.valkyrie_table import JOINTS, NOMINAL_POSE
 from aihgm.components.impedance import default_gains
 from aihgm.components.locomotion import gait
 from aihgm.components.locomotion.com_plan import dcm_offset
-from aihgm.components.locomotion.estimator import BaseEstimator, VelocityFusion
+from aihgm.components.locomotion.estimator import BaseEstimator, make_estimator
 from aihgm.components.locomotion.footsteps import Foothold, StepLimits, next_footstep, other, rot, wrap
 from aihgm.components.locomotion.impulse import ImpulseObserver
 from aihgm.components.locomotion.leg_ik import SIDES, LegIK, RobotKinematics, plane_height, rpy_matrix, yaw_matrix
@@ -82,11 +82,14 @@ class WalkingController:
     """Walks the pelvis to ``set_target(x, y, heading)`` and stands there; arms follow ``set_arms``."""
 
     def __init__(self, joints: tuple[str, ...], params: WalkParams = WalkParams(), start=(0.0, 0.0, 0.0),
-                 arm_setpoints: dict | None = None, payload_kg: float = 0.0, carrying: bool | None = None):
+                 arm_setpoints: dict | None = None, payload_kg: float = 0.0, carrying: bool | None = None,
+                 estimator: BaseEstimator | None = None):
         """``payload_kg``: a carried load's mass, put in the model; ``carrying``: whether the hands carry a load at
-        all, its mass modelled or not (None: when ``payload_kg`` is)."""
+        all, its mass modelled or not (None: when ``payload_kg`` is). ``estimator``: the base-state belief this
+        policy reads (the stability level's, :func:`make_estimator`; None: its own, for :meth:`update`)."""
         self.joints = tuple(joints)
-        self.kin = RobotKinematics(self.joints, payload_kg)  # a carried load the task declares is in the model
+        # a carried load the task declares is in the model
+        self.kin = estimator.kin if estimator is not None else RobotKinematics(self.joints, payload_kg)
         self.stump = self.kin.amputated  # legs ending in a stump (a point contact, no F/T sensor)
         if self.stump:
             params = replace(params, timing=params.amputee_timing,
@@ -113,9 +116,7 @@ class WalkingController:
         self.ik = WholeBodyIK(self.kin, iterations=params.ik_iterations)
         self.leg_ik = LegIK(self.kin)
         self.leg_ik_q: dict = {}
-        fusion = VelocityFusion(params.imu_q, params.imu_gate) if params.imu_fusion else None
-        self.est = BaseEstimator(self.kin, fusion=fusion, r_kin=params.imu_r, r_touchdown=params.imu_r_touchdown,
-                                 touchdown_ticks=params.imu_touchdown_ticks, period=params.period)
+        self.est = estimator if estimator is not None else make_estimator(self.kin, params)
         self.start = start
         self.q_nominal = np.array([NOMINAL_POSE[n] for n in self.joints])
         self.q_set = self.q_nominal.copy()
@@ -188,8 +189,8 @@ class WalkingController:
         self.est.imu_sample(accelerometer, orientation, dt)
 
     # -- state ---------------------------------------------------------------------------------------------------
-    def _init(self, prop) -> None:
-        st = self.est.initialise(prop, self.start[:2])
+    def _init(self, prop, st) -> None:
+        """Plan from the first base state ``st`` (the estimator's :meth:`~BaseEstimator.initialise`)."""
         self.feet = {}
         for s in SIDES:
             pos, R = st.soles[s]
@@ -765,16 +766,29 @@ class WalkingController:
         return self._planned_target is None or np.hypot(*(self._planned_target - self.target)) > 1e-6
 
     # -- the 25 Hz tick ------------------------------------------------------------------------------------------
+    def _swinging(self) -> gait.Step | None:
+        return self.steps[0] if (self.steps and self.steps[0].t_lift <= self.time < self.steps[0].t_land) else None
+
+    def expected_contact(self) -> dict | None:
+        """The contacts this tick's plan predicts (side -> in contact), for the base-state belief; None: standing."""
+        swinging = self._swinging()
+        if swinging is None:
+            return None
+        return {other(swinging.side): True,
+                swinging.side: self.time > swinging.t_lift + 0.6 * (swinging.t_land - swinging.t_lift)}
+
     def update(self, prop) -> JointCommand:
+        """One tick with its own belief update: :meth:`act` on ``self.est``'s base state."""
+        first = None if self.initialised else self.est.initialise(prop, self.start[:2])
+        return self.act(prop, self.est.update(prop, self.expected_contact()), first)
+
+    def act(self, prop, st, first=None) -> JointCommand:
+        """One 25 Hz tick of the policy on the base-state belief ``st`` (``first``: the belief's initial state, on
+        the first tick); returns the descending command to the joint level."""
         if not self.initialised:
-            self._init(prop)
+            self._init(prop, st if first is None else first)
         p = self.p
-        expected = None
-        swinging = self.steps[0] if (self.steps and self.steps[0].t_lift <= self.time < self.steps[0].t_land) else None
-        if swinging is not None:
-            expected = {other(swinging.side): True,
-                        swinging.side: self.time > swinging.t_lift + 0.6 * (swinging.t_land - swinging.t_lift)}
-        st = self.est.update(prop, expected)
+        swinging = self._swinging()
         self.state = st
         for s in self.stump:  # the stump's first touchdown from the start pose: its foothold is where it landed
             if s not in self._stump_down and st.contact.get(s) and self.mode == "stand":
