@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from aihgm.body.valkyrie_table import JOINTS
+from aihgm.messages.gaussian import reflex_torque
 
 # Arm gains (K_p N·m/rad, K_d N·m·s/rad) by joint-name suffix: the paper's K_p, K_d for ζ ≈ 0.8.
 ARM_GAINS = {"ShoulderPitch": (1089.0, 80.0), "ShoulderRoll": (1089.0, 62.0), "ShoulderYaw": (372.0, 11.5), "ElbowPitch": (1000.0, 20.5)}
@@ -54,8 +55,6 @@ def default_gains(joints: tuple[str, ...]) -> ImpedanceGains:
 
 def impedance_torque(q_set: np.ndarray, q_hat: np.ndarray, dq_hat: np.ndarray, kp: np.ndarray, kd: np.ndarray,
                      effort: np.ndarray) -> np.ndarray:
-    """τ = clip(K_p (q_d − q̂) − K_d q̂̇, −τ_max, τ_max) — a pure function of set point and joint-state belief.
-
-    Array-generic: NumPy arrays in, NumPy out (the simulator loop); JAX arrays in, JAX out (the generative model).
-    """
-    return (kp * (q_set - q_hat) - kd * dq_hat).clip(-effort, effort)
+    """τ = clip(K_p (q_d − q̂) − K_d q̂̇, −τ_max, τ_max): :func:`aihgm.messages.gaussian.reflex_torque` in the
+    argument order of a set point and a joint-state belief (NumPy or JAX arrays)."""
+    return reflex_torque(q_hat, dq_hat, q_set, kp, kd, effort)

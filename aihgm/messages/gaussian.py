@@ -31,8 +31,6 @@ import jax
 import jax.numpy as jnp
 from jax import lax
 
-from aihgm.components.impedance import impedance_torque
-
 __all__ = [
     "LinearGaussianParams",
     "KalmanFiltered",
@@ -209,19 +207,23 @@ def action_gradient(
 
 
 def reflex_torque(
-    q: jax.Array, qdot: jax.Array, q_set: jax.Array, pi_q: jax.Array, pi_qdot: jax.Array, effort: Any = jnp.inf
-) -> jax.Array:
+    q: Any, qdot: Any, q_set: Any, pi_q: Any, pi_qdot: Any, effort: Any = jnp.inf, qdot_set: Any = 0.0,
+    feedforward: Any = 0.0,
+) -> Any:
     r"""The active-inference reflex arc for joints: :math:`\tau = -\partial_a F` with proprioceptive free energy
 
-    .. math:: F(a) = \tfrac12 \pi_q (q + a - q_d)^2 + \tfrac12 \pi_{\dot q} (\dot q + a)^2
+    .. math:: F(a) = \tfrac12 \pi_q (q + a - q_d)^2 + \tfrac12 \pi_{\dot q} (\dot q + a - \dot q_d)^2
 
     (sensed position and velocity both move along the torque), evaluated at :math:`a = 0`:
-    :math:`\tau = \pi_q (q_d - q) - \pi_{\dot q} \dot q`, i.e. impedance control with stiffness :math:`K_p = \pi_q`
-    and damping :math:`K_d = \pi_{\dot q}`. ``q`` and ``qdot`` are the posterior means of the level's joint states.
+    :math:`\tau = \pi_q (q_d - q) + \pi_{\dot q} (\dot q_d - \dot q) + \tau_{ff}`, i.e. impedance control with
+    stiffness :math:`K_p = \pi_q` and damping :math:`K_d = \pi_{\dot q}`, plus a feedforward torque sent down with
+    the set point, clipped at the actuator's ``effort`` limit (none by default: the gradient itself is unbounded).
+    ``q`` and ``qdot`` are the posterior means of the level's joint states.
 
-    The closed form is the joint level's component, :func:`aihgm.components.impedance.impedance_torque`, which this
-    calls (one implementation); ``effort`` is the actuator's torque limit it clips at (none by default: the
-    gradient itself is unbounded). ``tests/messages/test_gaussian.py`` checks the identity with
+    This is the one home of the law: the joint level's component
+    (:func:`aihgm.components.impedance.impedance_torque`) and the robot's 500 Hz loop call it. Array-generic:
+    NumPy in, NumPy out; JAX in, JAX out. ``tests/messages/test_gaussian.py`` checks the identity with
     :func:`action_gradient` of ``F``.
     """
-    return impedance_torque(q_set, q, qdot, pi_q, pi_qdot, effort)
+    tau = pi_q * (q_set - q) + pi_qdot * (qdot_set - qdot) + feedforward
+    return tau.clip(-effort, effort)

@@ -103,6 +103,10 @@ class HierarchicalAgent:
         if unknown:
             raise KeyError(f"options for unknown levels {sorted(unknown)}; levels: {list(model.level_names)}")
         default = default or LevelOptions()
+        delayed = [k.name for k in model.links if float(k.delay) != 0.0]
+        if delayed:
+            raise ValueError(f"links {delayed} carry a conduction delay, which this scheduler has no clock for; "
+                             "run them through aihgm.robot.runner (a delay in seconds on the simulator's clock)")
         self.model = model
         self.options = {n: options.get(n, default) for n in model.level_names}
         self.levels = tuple(_level_inference(model, i, self.options[n]) for i, n in enumerate(model.level_names))

@@ -21,7 +21,7 @@ Every precision, table, component and message is a *named part* addressable by a
     "<level>/A/<m>"  "<level>/B/<f>"  "<level>/C/<m>"  "<level>/D/<f>"  "<level>/policy/<a>/probs"
     "<level>/component/<action>"   "<level>/period"
     "<upper>-><lower>" (descending)  "<lower>-><upper>" and "<lower>-><upper>/precision" (ascending)
-    "<link>/gain"  "<link>/noise"  "<lower>-><upper>/prediction[/precision]"   (the message under inversion)
+    "<link>/gain"  "<link>/noise"  "<link>/delay"  "<lower>-><upper>/prediction[/precision]"   (the message)
 
 :meth:`HierarchicalModel.replace` returns a new model with one part changed: the basis of lesions.
 """
@@ -319,7 +319,7 @@ class HierarchicalModel:
             yield link.name, (lambda k=link: k), set_link
             if isinstance(link, Ascending) and link.precision is not None:
                 yield f"{link.name}/precision", (lambda k=link: k.precision), (lambda v, s=set_link: s(v, "precision"))
-            for field in ("gain", "noise"):
+            for field in ("gain", "noise", "delay"):
                 yield (f"{link.name}/{field}", (lambda k=link, f=field: getattr(k, f)),
                        (lambda v, s=set_field, f=field: s(v, field=f)))
             if isinstance(link, Ascending) and link.prediction is not None:

@@ -20,6 +20,8 @@ leave the joint density untouched (they are what :mod:`aihgm.lesions` changes):
 - ``noise`` (finite, >= 0) and ``noise_seed``: Gaussian noise of standard deviation ``noise`` added to the message
   at every tick (to its log probabilities for a categorical one), from a key derived from ``noise_seed`` and the
   tick;
+- ``delay`` (seconds, finite, >= 0): a conduction delay -- the message arrives ``delay`` seconds after it was sent
+  (the robot's runner, :mod:`aihgm.robot.runner`, holds it in a line of that many fast ticks);
 - ``prediction`` (ascending only, optional): the upper level's prediction of the summary,
   p(o^{n+1}_m | s^{n+1}) -- a conditional over the *upper* level's states (e.g. the set point each value of a
   discrete context predicts, the eta_c of SPM's hybrid models; Friston, Parr & de Vries 2017). Through it the
@@ -43,13 +45,14 @@ from aihgm.model.factors import Categorical, Continuous
 
 def _check_message(link) -> None:
     """``gain`` and ``noise`` (a standard deviation) are finite non-negative scalars (checked when concrete)."""
-    for field in ("gain", "noise"):
+    for field in ("gain", "noise", "delay"):
         value = getattr(link, field)
         if np.ndim(value) != 0:
             raise ModelSpecificationError(f"link '{link.name}': {field} must be a scalar, got shape {np.shape(value)}")
         v = concrete(value)
         if v is not None and not (np.isfinite(v) and v >= 0):
-            what = "the standard deviation of the noise" if field == "noise" else "the message's gain"
+            what = {"noise": "the standard deviation of the noise", "gain": "the message's gain",
+                    "delay": "a conduction delay in seconds"}[field]
             raise ModelSpecificationError(
                 f"link '{link.name}': {field} ({what}) must be finite and >= 0, got {float(v)!r}"
             )
@@ -71,6 +74,7 @@ class Descending:
     gain: float = 1.0
     noise: float = 0.0
     noise_seed: int = 0
+    delay: float = 0.0
 
     def __post_init__(self) -> None:
         if self.name is None:
@@ -98,6 +102,7 @@ class Ascending:
     gain: float = 1.0
     noise: float = 0.0
     noise_seed: int = 0
+    delay: float = 0.0
 
     def __post_init__(self) -> None:
         if self.name is None:

@@ -35,7 +35,7 @@ from aihgm.model.conditionals import Gaussian, Table
 from aihgm.model.errors import ModelSpecificationError
 from aihgm.model.factors import Continuous
 
-__all__ = ["ComponentPolicy", "CategoricalPolicy", "Gaussian"]
+__all__ = ["ComponentPolicy", "CategoricalPolicy", "Gaussian", "HostComponent", "HostPolicy"]
 
 
 def CategoricalPolicy(probs: Any, dependencies: Sequence[str] = ()) -> Table:  # noqa: N802
@@ -91,3 +91,39 @@ class ComponentPolicy(Conditional):
             for i, leaf in enumerate(jax.tree_util.tree_leaves(params)):
                 out[f"component/{i}"] = leaf
         return out
+
+
+@dataclasses.dataclass(frozen=True)
+class HostComponent:
+    """The declaration of a host-side component: a controller that is not JAX (a walker, an MPC, Pinocchio IK).
+
+    ``name`` names it, ``reads`` lists the variables it reads (the level's states, modalities and context) and
+    ``doc`` says what it outputs. The object that computes it is built by whoever runs the model on the host
+    (:mod:`aihgm.robot.runner`), which checks that it matches this declaration.
+    """
+
+    name: str
+    reads: tuple[str, ...] = ()
+    doc: str = ""
+
+    def __call__(self, belief, context):
+        raise ModelSpecificationError(
+            f"component '{self.name}' runs on the host (aihgm.robot.runner), not under jit: it has no JAX form")
+
+
+@dataclasses.dataclass(frozen=True)
+class HostPolicy(ComponentPolicy):
+    """A policy prior whose component runs on the host: a ~ N(component(belief, context), precision^{-1}).
+
+    Declared like :class:`ComponentPolicy` (its component and precision are named parts, so lesions reach it), but
+    its output is checked by shape only: the component need not be jit-able, and message passing under jit
+    (:class:`~aihgm.messages.HierarchicalAgent`) cannot evaluate it.
+    """
+
+    def bind(self, groups):
+        return dataclasses.replace(self, belief=tuple(groups.get("states", ())), context=tuple(groups.get("context", ())))
+
+    def check(self, where, child, scope):
+        if not isinstance(child, Continuous):
+            raise ModelSpecificationError(f"{where}: a host policy needs a continuous action '{child.name}'")
+        check_precision(self.precision, child.dim, where)

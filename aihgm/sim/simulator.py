@@ -1,23 +1,31 @@
-"""The MuJoCo simulator: the one stateful object, stepping the world at 500 Hz.
+r"""The MuJoCo simulator: the one stateful object, stepping the world at 500 Hz.
 
-The robot acts only through its joint torques (clipped at the effort limits); world mechanisms (door, belts)
-act on world bodies; the only other force on the robot is a declared, logged push. The initial pose is set once,
-at reset, with the soles resting on the ground. Everything is addressed by name.
+The robot acts only through its joint torques, which reach the joints through the drives' torque loop (a
+first-order lag) and are clipped at the effort limits; world mechanisms (door, belts) act on world bodies; the only
+other force on the robot is a declared, logged push. The initial pose is set once, at reset, with the soles resting
+on the ground. Everything is addressed by name. The robot's sensors (:meth:`Simulator.sense` and the fast paths)
+carry the world's declared :class:`~aihgm.sim.sensors.SensorNoise`; :meth:`Simulator.sensor` reads exact values,
+for ground truth.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
 
 from aihgm.body import JOINT_NAMES, geometry_extent_z
 from aihgm.body.valkyrie_table import NOMINAL_POSE
-from aihgm.worlds.world import World
+from aihgm.sim.sensors import NoiseStream, SensorNoise
+
+if TYPE_CHECKING:  # (a run-time import would be circular: the world declares its SensorNoise from this package)
+    from aihgm.worlds.world import World
 
 NOISE_BLOCK = 100  # physics steps of sensor noise drawn at once
+ACTUATOR_TIME_CONSTANT = 0.004  # s: a torque bandwidth of ≈ 40 Hz, typical of series-elastic drives
 
 
 def _as_slice(indices: np.ndarray):
@@ -29,7 +37,7 @@ def _as_slice(indices: np.ndarray):
 
 @dataclass(frozen=True)
 class Proprioception:
-    """What the robot's own sensors report at one instant (encoder noise included)."""
+    """What the robot's own sensors report at one instant (each sensor's declared noise included)."""
 
     time: float
     q: np.ndarray  # joint encoders, rad (Simulator.joints order)
@@ -46,13 +54,26 @@ class Proprioception:
 class Simulator:
     """Steps a :class:`~aihgm.worlds.world.World`; reads sensors by name; applies joint torques."""
 
-    def __init__(self, world: World, seed: int = 0, encoder_noise: float | None = None, pose: dict[str, float] | None = None):
-        """``encoder_noise`` (rad) overrides the world's own ``encoder_noise`` when given."""
+    def __init__(self, world: World, seed: int = 0, encoder_noise: float | None = None, pose: dict[str, float] | None = None,
+                 sensor_noise: SensorNoise | None = None, actuator_time_constant: float = ACTUATOR_TIME_CONSTANT):
+        """``sensor_noise`` overrides the world's ``sensor_noise`` when given, and ``encoder_noise`` (rad) then
+        overrides just the encoders' white noise. ``actuator_time_constant`` (s, >= 0; 0: no lag) is the drives'
+        torque-loop time constant T_a (see :meth:`step`).
+
+        All noise is drawn from ``seed``: the joint encoders' and velocity sensors' white noise from ``self.rng``
+        (``default_rng(seed)``, the stream of earlier versions); the biases, once, from ``default_rng([seed, 1])``;
+        the pelvis IMU's accelerometer and orientation from ``[seed, 2]``; the other IMU and F/T channels from
+        ``[seed, 3]`` (so a run whose IMUs and F/T cells are exact reads its joints as before).
+        """
+        if not math.isfinite(actuator_time_constant) or actuator_time_constant < 0:
+            raise ValueError(f"actuator_time_constant must be a finite time >= 0 s (0: no lag), got {actuator_time_constant!r}")
         self.world = world
         self.model, self.data = world.compile()
         self.rng = np.random.default_rng(seed)
-        self.encoder_noise = float(world.encoder_noise if encoder_noise is None else encoder_noise)
-        self.velocity_noise = float(world.velocity_noise)
+        noise = world.sensor_noise if sensor_noise is None else sensor_noise
+        if not isinstance(noise, SensorNoise):
+            raise TypeError(f"sensor_noise must be a SensorNoise, got {type(noise).__name__}")
+        self.sensor_noise: SensorNoise = noise if encoder_noise is None else replace(noise, encoder=float(encoder_noise))
         names = {self.model.joint(i).name for i in range(self.model.njnt)}
         self.joints: tuple[str, ...] = tuple(n for n in JOINT_NAMES if n in names)
         self._qpos = np.array([self.model.joint(n).qposadr[0] for n in self.joints])
@@ -72,17 +93,50 @@ class Simulator:
         self._imu_orientation = self._sensor["pelvis_imu:orientation"]
         self._negative_effort = -self.effort
         self._zero_torque = np.zeros(len(self.joints))
+        self.actuator_time_constant = float(actuator_time_constant)
+        self._actuator_alpha = -math.expm1(-self.dt / self.actuator_time_constant) if self.actuator_time_constant > 0 else 1.0
         # the encoders' and velocity sensors' noise, drawn NOISE_BLOCK steps at a time (the same stream, in the same
         # order, as one draw per channel per step)
         self._noise_scale = np.array([s for s in (self.encoder_noise, self.velocity_noise) if s > 0])[:, None]
         self._noise_block = np.empty((0, len(self._noise_scale), len(self.joints)))
         self._noise_row = 0
+        self._init_sensor_noise(seed)
         self.reset(pose)
+
+    def _init_sensor_noise(self, seed) -> None:
+        """Each channel's bias, drawn once (a standard normal per component scaled by its σ_b, in a fixed order, so
+        that one channel's bias does not depend on another's σ_b), and the IMU and F/T cells' noise streams."""
+        noise, bias_rng, n = self.sensor_noise, np.random.default_rng([seed, 1]), len(self.joints)
+
+        def bias(kind: str, size: int = 3) -> np.ndarray:
+            return getattr(noise, f"{kind}_bias") * bias_rng.standard_normal(size)
+
+        self._encoder_bias, self._velocity_bias = bias("encoder", n), bias("velocity", n)
+        self._joint_biased = bool(noise.encoder_bias or noise.velocity_bias)
+        self._pelvis_imu_noise = NoiseStream(np.random.default_rng([seed, 2]), noise,
+                                             [("accelerometer", bias("accelerometer")), ("orientation", bias("orientation"))],
+                                             NOISE_BLOCK)
+        others = [("gyro", bias("gyro")), ("orientation", bias("orientation")), ("gyro", bias("gyro"))]  # pelvis, torso, torso
+        for _ in self.sides:
+            others += [("force", bias("force")), ("torque", bias("torque"))]
+        self._other_noise = NoiseStream(np.random.default_rng([seed, 3]), noise, others, NOISE_BLOCK)
+
+    @property
+    def encoder_noise(self) -> float:
+        """rad, the joint encoders' white-noise standard deviation."""
+        return self.sensor_noise.encoder
+
+    @property
+    def velocity_noise(self) -> float:
+        """rad/s, the joint velocity sensors' white-noise standard deviation."""
+        return self.sensor_noise.velocity
 
     # -- set-up -------------------------------------------------------------------------------------------------
     def reset(self, pose: dict[str, float] | None = None) -> None:
-        """Put the robot at the world's start in ``pose`` (default: nominal stance), lowest point on the ground."""
+        """Put the robot at the world's start in ``pose`` (default: nominal stance), lowest point on the ground; the
+        drives apply no torque yet."""
         mujoco.mj_resetData(self.model, self.data)
+        self._applied = np.zeros(len(self.joints))
         pose = NOMINAL_POSE if pose is None else pose
         unknown = sorted(set(pose) - set(JOINT_NAMES))
         if unknown:
@@ -119,16 +173,23 @@ class Simulator:
 
     # -- sensing ------------------------------------------------------------------------------------------------
     def sensor(self, name: str) -> np.ndarray:
+        """The exact reading of MuJoCo sensor ``name`` (ground truth, without the declared noise)."""
         try:
             return self.data.sensordata[self._sensor[name]].copy()
         except KeyError:
             raise KeyError(f"no sensor {name!r}; known: {', '.join(self._sensor)}") from None
 
     def sense_pelvis_imu(self) -> tuple[np.ndarray, np.ndarray]:
-        """The pelvis IMU's accelerometer (proper acceleration, IMU frame) and orientation (w, x, y, z): what the
-        500 Hz loop hands the estimator between the walker's ticks (copies, by cached slices)."""
+        """The pelvis IMU's accelerometer (proper acceleration, IMU frame) and orientation (w, x, y, z), each with
+        its bias and white noise (:mod:`aihgm.sim.sensors`): what the 500 Hz loop hands the estimator between the
+        walker's ticks (by cached slices; the noise drawn NOISE_BLOCK samples at a time)."""
         d = self.data.sensordata
-        return d[self._imu_accelerometer].copy(), d[self._imu_orientation].copy()
+        accelerometer = d[self._imu_accelerometer].copy()
+        if not self._pelvis_imu_noise.active:
+            return accelerometer, d[self._imu_orientation].copy()
+        accelerometer_noise, rotation = self._pelvis_imu_noise()
+        accelerometer += accelerometer_noise
+        return accelerometer, _rotated(d[self._imu_orientation], rotation)
 
     def sense_joints(self) -> tuple[np.ndarray, np.ndarray]:
         """Joint encoders and velocity sensors, each with its white noise: what the 500 Hz joint level reads."""
@@ -140,44 +201,71 @@ class Simulator:
         self._noise_row += 1
         q = d.qpos[self._qpos_at] + (next(noise) if self.encoder_noise > 0 else 0.0)
         dq = d.qvel[self._qvel_at] + (next(noise) if self.velocity_noise > 0 else 0.0)
+        if self._joint_biased:
+            q += self._encoder_bias
+            dq += self._velocity_bias
         return q, dq
 
     def sense(self) -> Proprioception:
-        """Everything proprioceptive (the encoders drawn as in :meth:`sense_joints`), IMUs and foot force/torque."""
+        """Everything proprioceptive, each sensor with its declared noise: the encoders drawn as in
+        :meth:`sense_joints`, the pelvis accelerometer and orientation as in :meth:`sense_pelvis_imu`, then the
+        gyros, the torso orientation and the foot force/torque."""
         d = self.data
         q, dq = self.sense_joints()
+        pelvis_accelerometer, pelvis_orientation = self.sense_pelvis_imu()
+        exact = [self.sensor(name) for name in ("pelvis_imu:gyro", "torso_imu:orientation", "torso_imu:gyro")]
+        for s in self.sides:
+            exact += [self.sensor(f"{s}_foot_ft:force"), self.sensor(f"{s}_foot_ft:torque")]
+        if self._other_noise.active:
+            sensed = [_rotated(x, e) if len(e) == 4 else x + e for x, e in zip(exact, self._other_noise())]
+        else:
+            sensed = exact
+        pelvis_gyro, torso_orientation, torso_gyro = sensed[:3]
         return Proprioception(
             time=float(d.time), q=q, dq=dq,
-            pelvis_orientation=self.sensor("pelvis_imu:orientation"), pelvis_gyro=self.sensor("pelvis_imu:gyro"),
-            pelvis_accelerometer=self.sensor("pelvis_imu:accelerometer"),
-            torso_orientation=self.sensor("torso_imu:orientation"), torso_gyro=self.sensor("torso_imu:gyro"),
-            foot_force={s: self.sensor(f"{s}_foot_ft:force") for s in self.sides},
-            foot_torque={s: self.sensor(f"{s}_foot_ft:torque") for s in self.sides},
+            pelvis_orientation=pelvis_orientation, pelvis_gyro=pelvis_gyro, pelvis_accelerometer=pelvis_accelerometer,
+            torso_orientation=torso_orientation, torso_gyro=torso_gyro,
+            foot_force={s: sensed[3 + 2 * i] for i, s in enumerate(self.sides)},
+            foot_torque={s: sensed[4 + 2 * i] for i, s in enumerate(self.sides)},
         )
 
     # -- acting -------------------------------------------------------------------------------------------------
     def step(self, torque: np.ndarray) -> None:
-        """Apply joint torques (``self.joints`` order) for one 2 ms step.
+        r"""Command joint torques τ_d (``self.joints`` order) for one 2 ms step.
 
-        The drives clip each torque at the effort limit and, at or beyond the joint's velocity limit, deliver no
-        torque that would speed the joint up further (the motor's torque-speed limit).
+        The series-elastic drives' closed torque loop follows the command as a first-order lag of time constant
+        T_a (``actuator_time_constant``): τ̇ = (τ_d − τ)/T_a, discretised exactly for a command held over the step,
+
+        .. math:: \tau_{k+1} = \tau_k + (1 - e^{-\Delta t/T_a})(\tau_d - \tau_k),
+
+        (T_a = 0: τ_{k+1} = τ_d), clipped at the effort limit; at or beyond the joint's velocity limit the drive
+        delivers no torque that would speed the joint up further (the motor's torque-speed limit). What it
+        delivers, τ_{k+1} (:attr:`applied_torque`), is the lag's state for the next step.
         """
         torque = np.asarray(torque, dtype=float)
         if torque.shape != (len(self.joints),):
             raise ValueError(f"torque must have shape ({len(self.joints)},) for joints {self.joints}, got {torque.shape}")
         if math.isnan(torque.dot(self._zero_torque)):  # 0·τ is NaN exactly when some τ is NaN or ±inf
             raise ValueError("torque contains NaN or inf")
+        if self._actuator_alpha != 1.0:
+            torque = self._applied + self._actuator_alpha * (torque - self._applied)
         torque = np.minimum(np.maximum(torque, self._negative_effort), self.effort)  # (np.clip's wrapper costs more)
         speed = self.data.qvel[self._qvel_at]
         at_limit = np.abs(speed) >= self.velocity_limit
         if np.count_nonzero(at_limit):  # (cheaper than .any() at 500 Hz)
             torque[at_limit & (torque * speed > 0)] = 0.0
         self.data.ctrl[self._ctrl_at] = torque
+        self._applied = torque
         for mechanism in self.world.mechanisms:
             mechanism.update(self.model, self.data)
         mujoco.mj_step(self.model, self.data)
 
     # -- ground truth for logs and summaries (never an input to a controller) -----------------------------------
+    @property
+    def applied_torque(self) -> np.ndarray:
+        """The torques the drives delivered over the last step, after the lag and the limits (a copy)."""
+        return self._applied.copy()
+
     @property
     def time(self) -> float:
         return float(self.data.time)
@@ -205,3 +293,10 @@ class Simulator:
         for mechanism in self.world.mechanisms:
             out.update(mechanism.status())
         return out
+
+
+def _rotated(q: np.ndarray, rotation: np.ndarray) -> np.ndarray:
+    """q ⊗ ``rotation``, unit quaternions (w, x, y, z): unit to rounding (by MuJoCo: a NumPy product costs more)."""
+    out = np.empty(4)
+    mujoco.mju_mulQuat(out, q, rotation)
+    return out

@@ -6,7 +6,7 @@
 from __future__ import annotations
 
 from aihgm.worlds import box_door, conveyor, flat, penalty_kick
-from aihgm.worlds.perturbations import Perturbation, parse_perturbation
+from aihgm.worlds.perturbations import Perturbation, declared_sensor_noise, parse_perturbation
 from aihgm.worlds.world import World
 
 WORLDS = {"flat": flat.build, "box-door": box_door.build, "penalty-kick": penalty_kick.build, "conveyor": conveyor.build}
@@ -24,8 +24,7 @@ def build_world(name: str, perturbations: list[str | Perturbation] = ()) -> Worl
     world = WORLDS[name](parsed)
     for p in parsed:
         if p.name == "noise":
-            world.encoder_noise = float(p.value)
-            world.velocity_noise = float(p.options.get("velocity", world.velocity_noise))
+            world.sensor_noise = declared_sensor_noise(p)
     return world
 
 

@@ -9,20 +9,25 @@
     amputate=right|left    the foot removed: the shank stump touches the ground
     load=KG                a carried load: KG split between the hands, each half a 0.2 m cube of uniform density
                            held rigidly at the palm (the grasp is not simulated; the load touches nothing)
-    noise=SIGMA[,velocity=SIGMA_V]  joint encoder noise, standard deviation in rad (world default 0.001), and
-                           of the joint velocity sensors in rad/s (world default 0.01)
+    noise=SIGMA[,velocity=SIGMA_V]  every sensor's noise: the joint encoders' white noise SIGMA rad (world
+                           default 0.001), the joint velocity sensors' SIGMA_V rad/s (default 0.01·SIGMA/0.001, the
+                           world default 0.01 scaled alike), and every other sensor's white noise and bias (IMUs,
+                           foot F/T) scaled by SIGMA/0.001 from :class:`~aihgm.sim.sensors.SensorNoise`'s defaults;
+                           noise=0 makes every sensor exact
 
 Everything is found by name, never by index: amputation deletes bodies, joints, sensors and actuators.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
 
 from aihgm.body.valkyrie_mjcf import valkyrie_spec
+from aihgm.sim.sensors import SensorNoise
 from aihgm.worlds.mechanisms import PelvisPush
 from aihgm.worlds.scene import add_free_box, add_static_box, quat_about
 
@@ -99,7 +104,8 @@ def parse_perturbation(text: str) -> Perturbation:
         return Perturbation("push", impulse, {"from": side, "at": at})
     if name == "noise":
         sigma = _number(name, value)
-        velocity = _number("noise velocity", options.pop("velocity", None), 0.01)
+        default = SensorNoise()
+        velocity = _number("noise velocity", options.pop("velocity", None), default.velocity * (sigma / default.encoder))
         if options:
             raise ValueError(f"perturbation 'noise': unknown options {sorted(options)}; known: velocity")
         if not 0 <= sigma <= 0.1 or not 0 <= velocity <= 1.0:
@@ -129,6 +135,14 @@ def parse_perturbation(text: str) -> Perturbation:
         return Perturbation("load", kg)
     raise ValueError(f"unknown perturbation {name!r}; known: obstacles, push=J, incline=DEG, glass=MU, amputate=right|left, "
                      "noise=SIGMA, load=KG")
+
+
+def declared_sensor_noise(p: Perturbation) -> SensorNoise:
+    """The sensors' noise that ``noise=SIGMA[,velocity=SIGMA_V]`` declares: the encoders' white noise SIGMA, the
+    velocity sensors' SIGMA_V, every other channel (white noise and bias) the default times SIGMA/0.001."""
+    default = SensorNoise()
+    scaled = default.scaled(float(p.value) / default.encoder)
+    return dataclasses.replace(scaled, encoder=float(p.value), velocity=float(p.options.get("velocity", scaled.velocity)))
 
 
 def add_obstacles(spec: mujoco.MjSpec, layout: Layout) -> None:

@@ -6,13 +6,15 @@ from dataclasses import dataclass, field
 
 import mujoco
 
+from aihgm.sim.sensors import SensorNoise
 from aihgm.worlds.mechanisms import Mechanism
 from aihgm.worlds.perturbations import Perturbation
 
 
 @dataclass
 class World:
-    """Everything a simulator needs to run a task: spec, start pose, places, mechanisms, declared perturbations."""
+    """Everything a simulator needs to run a task: spec, start pose, places, mechanisms, declared perturbations,
+    and the robot's sensors' declared noise (``noise=SIGMA`` scales it)."""
 
     name: str
     spec: mujoco.MjSpec
@@ -20,8 +22,17 @@ class World:
     places: dict[str, tuple] = field(default_factory=dict)  # named points (goals, tables, ...) in the world frame
     mechanisms: list[Mechanism] = field(default_factory=list)
     perturbations: list[Perturbation] = field(default_factory=list)
-    encoder_noise: float = 1e-3  # rad, standard deviation of the joint encoders' white noise (``noise=SIGMA``)
-    velocity_noise: float = 0.01  # rad/s, of the joint velocity sensors (``noise=SIGMA,velocity=SIGMA_V``)
+    sensor_noise: SensorNoise = field(default_factory=SensorNoise)
+
+    @property
+    def encoder_noise(self) -> float:
+        """rad, standard deviation of the joint encoders' white noise (``noise=SIGMA``)."""
+        return self.sensor_noise.encoder
+
+    @property
+    def velocity_noise(self) -> float:
+        """rad/s, of the joint velocity sensors (``noise=SIGMA,velocity=SIGMA_V``)."""
+        return self.sensor_noise.velocity
 
     def compile(self) -> tuple[mujoco.MjModel, mujoco.MjData]:
         model = self.spec.compile()
