@@ -179,8 +179,8 @@ def stability_level(n_joints: int, period: float, com_height: float = COM_HEIGHT
             "zmp": LinearGaussianTransition("zmp", F=np.zeros((2, 2)), precision=ZMP_STD**-2.0,
                                             inputs={"legs": pick_zmp}),
         },
-        initial_states={"com": GaussianPrior(np.zeros(4), np.array([1.0, 1.0, 100.0, 100.0])),
-                        "zmp": GaussianPrior(np.zeros(2), 1.0)},
+        initial_states={"com": GaussianPrior(np.zeros(4), np.array([1e-2, 1e-2, 1.0, 1.0])),  # vague: 10 m, 1 m/s
+                        "zmp": GaussianPrior(np.zeros(2), 1e-2)},
         policies={"legs": HostPolicy(legs, precision=1e4), "arms": HostPolicy(arms, precision=1e4)},
         sees=[Continuous("leg_odometry", 4), Continuous("imu_acceleration", 2), Continuous("joint_state", 2 * n_joints)],
         likelihoods={

@@ -1,6 +1,7 @@
-"""``aihgm run stand``: the robot holds its nominal pose under the joint level (belief, impedance reflex, actuator) at 500 Hz.
+"""``aihgm run stand``: the robot holds its nominal pose; the stability level's legs hold a posture.
 
-Success: no fall and the pelvis never below 1.0 m for the whole run.
+A configuration of the one runner (:mod:`aihgm.robot.runner`): the stability level sends the nominal pose down as
+its set point, the joint level's reflex holds it. Success: no fall and the pelvis never below 1.0 m.
 """
 
 from __future__ import annotations
@@ -8,30 +9,45 @@ from __future__ import annotations
 import numpy as np
 
 from aihgm.body.valkyrie_table import NOMINAL_POSE
-from aihgm.levels.joint import JointLevel
-from aihgm.sim.simulator import Simulator
-from aihgm.tasks.episode import Episode
-from aihgm.worlds import build_world
+from aihgm.components.impedance import default_gains
+from aihgm.robot.runner import Command, Task
 
 MIN_PELVIS_HEIGHT = 1.0  # m
 
 
-def run(seed: int = 0, duration: float | None = None, perturbations=(), out_dir=None, video=None, extra=None) -> dict:
-    world = build_world("flat", list(perturbations))
-    sim = Simulator(world, seed=seed)
-    episode = Episode("stand", sim, seed, 10.0 if duration is None else duration, out_dir, video)
-    joint_level = JointLevel.for_simulator(sim)
-    q_set = np.array([NOMINAL_POSE[name] for name in sim.joints])
-    for _ in episode.progress():
-        sim.step(joint_level.step(*sim.sense_joints(), q_set))
-        if not episode.after_step():
-            break
-    _plot_pelvis_height(episode)
-    return episode.summary(success=episode.min_pelvis_height >= MIN_PELVIS_HEIGHT,
-                           joint_rate_hz=round(1.0 / sim.dt, 1))
+class Posture:
+    """The legs' policy that holds a pose: set points ``pose``, no feedforward, the default damping; the ZMP it plans
+    is under the CoM it believes in (static balance)."""
+
+    def __init__(self, joints, period: float, pose: dict[str, float] | None = None):
+        pose = NOMINAL_POSE if pose is None else pose
+        self.q = np.array([pose[n] for n in joints])
+        self.zero = np.zeros(len(joints))
+        self.kd = default_gains(tuple(joints)).kd.copy()
+        self.period = period
+
+    def command(self, st, q=None, tau=None) -> Command:
+        return Command(self.q if q is None else q, self.zero, self.zero if tau is None else tau, self.kd,
+                       np.asarray(st.com[:2], float).copy(), self.period)
 
 
-def _plot_pelvis_height(episode: Episode) -> None:
+class Stand(Task):
+    name, command, default_duration = "stand", "stand", 10.0
+
+    def setup(self, sim, kinematics, estimator):
+        from aihgm.robot.model import STABILITY_PERIOD
+
+        self.posture = Posture(sim.joints, STABILITY_PERIOD * sim.dt)
+
+    def legs(self, prop, st, first, arms, time):
+        return self.posture.command(st)
+
+    def finish(self, sim, episode):
+        _plot_pelvis_height(episode)
+        return episode.min_pelvis_height >= MIN_PELVIS_HEIGHT, {}
+
+
+def _plot_pelvis_height(episode) -> None:
     import matplotlib
 
     matplotlib.use("Agg")

@@ -1,9 +1,11 @@
 """``aihgm run walk --target X,Y [--heading H]``: the stability level's walking controller takes the pelvis to a target.
 
-The walker (:class:`aihgm.components.locomotion.WalkingController`) runs at 25 Hz and sees only the proprioception
-(its estimator also integrates the pelvis accelerometer at 500 Hz between ticks); the joint level (impedance about the
-walker's set-point ramp plus its feedforward torque) runs at 500 Hz. Ground
-truth (pelvis position, CoM) is read only for the summary and the plots.
+A configuration of the one runner (:mod:`aihgm.robot.runner`): the stability level's ``legs`` component is the walker
+(:class:`aihgm.components.locomotion.WalkingController`), which acts at 25 Hz on the level's belief (leg odometry
+fused with the IMU, the posterior CoM) and the ascending joint-state belief; its ``arms`` component is the min-jerk
+MPC with hand IK when hand targets are given; the joint level (belief, impedance about the walker's set-point ramp
+plus its feedforward torque) runs at 500 Hz. Ground truth (pelvis position, CoM) is read only for the summary and
+the plots.
 
 Success: the pelvis within ``SUCCESS_RADIUS`` of the target, the walker standing there, and no fall. The run ends
 ``SETTLE_TIME`` after the walker has arrived (or at ``duration``). Each seed varies the start pose slightly (a
@@ -17,18 +19,16 @@ import math
 import numpy as np
 
 from aihgm.body.valkyrie_table import NOMINAL_POSE
-from aihgm.components.arm_ik import SIDES, TORSO_JOINTS
+from aihgm.components.arm_ik import TORSO_JOINTS
 from aihgm.components.locomotion import WalkingController, WalkParams
 from aihgm.components.reaching import ArmReacher
-from aihgm.sim.simulator import Simulator
-from aihgm.tasks.episode import Episode
-from aihgm.tasks.reach import parse_point, true_pelvis_frame
-from aihgm.worlds import build_world
+from aihgm.robot.model import ARM_JOINT_NAMES
+from aihgm.robot.runner import Command, Task
+from aihgm.tasks.reach import true_pelvis_frame
 
 HAND_REACH_TIME = 2.0  # s for the arms to bring the hands to their targets while walking
 SUCCESS_RADIUS = 0.25  # m
 SETTLE_TIME = 1.0  # s standing at the target before the run ends
-ENCODER_NOISE = 1e-3  # rad
 DEFAULT_TARGET = (2.0, 0.0)
 # ``--gait``: the fast gait (0.45 m steps, the issue's ≥ 0.4 m/s) or the steady one (``WalkParams()``, ``WalkRun``'s
 # default: 0.30 m steps, which catch a push at more phases of the gait)
@@ -67,60 +67,106 @@ def parse_target(text) -> tuple[float, float]:
     return x, y
 
 
-class WalkRun:
-    """One walking episode: the simulator, the walker and the 500 Hz joint loop, with logs for the plots.
+def declared_load(world) -> float:
+    """The carried load's mass the world declares (kg)."""
+    return sum((float(p.value) for p in world.perturbations if p.name == "load"), 0.0)
 
-    ``hands`` (palm targets in the pelvis frame, by side) hands the arms to the arm component: the min-jerk MPC reacher
-    moves them there in ``HAND_REACH_TIME`` s, its set points passed to the walker every tick (``set_arms``).
-    A carried load (perturbation ``load=KG``) is known to the walker's model, as a robot knows the box it picked up,
-    unless ``payload_kg`` says otherwise (0: an unmodelled load that feedback alone must carry); either way the
-    walker knows its hands carry something (``carrying``: the gait's carrying step length).
+
+class Walk(Task):
+    """Walk the pelvis to ``target`` (X, Y; optional final ``heading``) and stand there.
+
+    ``hands`` (palm targets in the pelvis frame, by side) hands the arms to the arm component: the min-jerk MPC
+    reacher moves them there in ``HAND_REACH_TIME`` s, its set points held by the walker's whole-body IK. Holding the
+    hands out is carrying: the walker takes its carrying step length. A carried load (``load=KG``) is in the robot's
+    model, as a robot knows the box it picked up, unless ``load_known=False`` (feedback alone must carry it).
     """
 
-    def __init__(self, seed=0, perturbations=(), params: WalkParams | None = None, arm_setpoints=None, world="flat",
-                 hands: dict | None = None, payload_kg: float | None = None):
-        self.world = build_world(world, list(perturbations))
-        self.sim = Simulator(self.world, seed=seed, encoder_noise=ENCODER_NOISE, pose=start_pose(seed))
-        declared = sum((float(p.value) for p in self.world.perturbations if p.name == "load"), 0.0)
-        self.payload_kg = declared if payload_kg is None else float(payload_kg)
-        self.walker = WalkingController(self.sim.joints, params or WalkParams(), start=self.world.start,
-                                        arm_setpoints=arm_setpoints, payload_kg=self.payload_kg, carrying=declared > 0)
+    name, command = "walk", "walk"
+
+    def __init__(self, target=DEFAULT_TARGET, heading: float | None = None, hands: dict | None = None,
+                 gait: str = DEFAULT_GAIT, params: WalkParams | None = None, load_known: bool = True,
+                 stop_on_arrival: bool = True):
+        if gait not in GAITS:
+            raise ValueError(f"walk: --gait must be one of {sorted(GAITS)}, got {gait!r}")
+        self.target, self.heading, self.gait = parse_target(target), heading, gait
+        self.params = params or GAITS[gait]()
         self.hands = {side: np.asarray(p, float) for side, p in (hands or {}).items() if p is not None}
-        self.reacher = ArmReacher(dt=self.walker.p.period) if self.hands else None
-        self.dt = self.sim.dt  # s, one physics step
-        self.ticks = int(round(self.walker.p.period / self.dt))
+        self.load_known, self.stop_on_arrival = load_known, stop_on_arrival
+        self.arrived_at, self.path = None, 0.0
         self.trace: list[tuple] = []
-        self._hip = [self.sim.joints.index(n) for n in ("leftHipPitch", "rightHipPitch")]
-        self.cmd = None
-        self.k = 0
 
-    def step(self) -> None:
-        """One physics step (2 ms); the walker ticks every ``ticks`` steps."""
-        sim, k = self.sim, self.k
-        if k % self.ticks == 0:
-            prop = sim.sense()
-            if self.reacher is not None:
-                self._arms(prop)
-            self.cmd = self.walker.update(prop)
-            st, w = self.walker.state, self.walker
-            com = sim.data.subtree_com[sim._pelvis]
-            self.trace.append((sim.time, *com[:2], *st.com[:2], *w.c, *prop.q[self._hip], *self.cmd.q[self._hip]))
-            q, dq = prop.q, prop.dq
-        else:  # between ticks the joint loop reads only the encoders (the same noise draws as ``sense``)
-            q, dq = sim.sense_joints()
-            if self.walker.fuses_imu:  # ... and the estimator integrates the pelvis IMU's accelerometer
-                self.walker.imu_sample(*sim.sense_pelvis_imu(), self.dt)
-        elapsed = (k % self.ticks + 1) * self.dt
-        sim.step(self.cmd.torque(q, dq, elapsed, sim.effort))
-        self.k += 1
+    def start_pose(self, seed: int) -> dict[str, float]:
+        return start_pose(seed)
 
-    def _arms(self, prop) -> None:
-        reacher, joints, q = self.reacher, self.sim.joints, np.asarray(prop.q, float)
+    def duration(self, world) -> float:
+        """10 s plus 3 s per metre to the target (and 3 s to turn to a final heading)."""
+        x0, y0, _ = world.start
+        return 10.0 + 3.0 * float(np.hypot(self.target[0] - x0, self.target[1] - y0)) + (0.0 if self.heading is None else 3.0)
+
+    def payload_kg(self, sim) -> float:
+        return declared_load(sim.world) if self.load_known else 0.0
+
+    def setup(self, sim, kinematics, estimator):
+        self.sim = sim
+        load = self.payload_kg(sim)
+        self.walker = WalkingController(sim.joints, self.params, start=sim.world.start, payload_kg=load,
+                                        carrying=bool(self.hands) or load > 0, estimator=estimator)
+        self.walker.set_target(*self.target, self.heading)
+        self.reacher = ArmReacher(dt=self.walker.p.period) if self.hands else None
+        self._hip = [sim.joints.index(n) for n in ("leftHipPitch", "rightHipPitch")]
+        self._xy = sim.pelvis_position()[:2].tolist()
+
+    def expected_contact(self):
+        return self.walker.expected_contact()
+
+    def arms(self, prop, st, time):
+        if self.reacher is None:
+            return None
+        joints, q = self.sim.joints, np.asarray(prop.q, float)
         torso = {n: float(q[joints.index(n)]) for n in TORSO_JOINTS}
-        if reacher.target is None:
-            arms = np.array([q[joints.index(n)] for n in reacher.joints])
-            reacher.start(arms, self.hands, HAND_REACH_TIME, torso, now=self.sim.time)
-        self.walker.set_arms(dict(zip(reacher.joints, reacher.update(self.sim.time, torso))))
+        if self.reacher.target is None:
+            arms = np.array([q[joints.index(n)] for n in self.reacher.joints])
+            self.reacher.start(arms, self.hands, HAND_REACH_TIME, torso, now=time)
+        return self.reacher.update(time, torso)
+
+    def legs(self, prop, st, first, arms, time):
+        walker = self.walker
+        if arms is not None:
+            walker.set_arms(dict(zip(ARM_JOINT_NAMES, arms)))
+        cmd = walker.act(prop, st, first)
+        com = self.sim.data.subtree_com[self.sim.model.body("pelvis").id]  # (ground truth, for the plot only)
+        self.trace.append((time, *com[:2], *st.com[:2], *walker.c, *prop.q[self._hip], *cmd.q[self._hip]))
+        return Command(cmd.q, cmd.dq, cmd.tau, cmd.kd, _planned_zmp(walker), cmd.period)
+
+    def after_step(self, sim) -> bool:
+        x, y, _ = sim.pelvis_position().tolist()  # (plain floats: this runs every 2 ms step)
+        self.path += math.hypot(x - self._xy[0], y - self._xy[1])
+        self._xy = [x, y]
+        if self.walker.arrived:
+            if self.arrived_at is None:
+                self.arrived_at = sim.time
+        else:
+            self.arrived_at = None
+        return not (self.stop_on_arrival and self.arrived_at is not None and sim.time - self.arrived_at >= SETTLE_TIME)
+
+    def finish(self, sim, episode):
+        walker, (tx, ty) = self.walker, self.target
+        x0, y0, _ = sim.world.start
+        distance = float(np.hypot(tx - x0, ty - y0))
+        final = sim.pelvis_position()
+        error = float(np.hypot(final[0] - tx, final[1] - ty))
+        reached = self.arrived_at is not None and error <= SUCCESS_RADIUS
+        time_to_target = self.arrived_at if reached else None
+        _plot(self.trace, episode)
+        return reached, dict(
+            target=[tx, ty], heading=self.heading, final_pelvis=[round(float(v), 4) for v in final],
+            final_error_m=round(error, 4), final_heading_rad=round(walker.state.yaw, 4),
+            time_to_target_s=None if time_to_target is None else round(time_to_target, 3),
+            mean_speed_m_s=None if time_to_target is None else round(distance / time_to_target, 3),
+            path_speed_m_s=None if time_to_target is None else round(self.path / time_to_target, 3),
+            steps=walker.steps_taken, step_adjustments=walker.recoveries, early_touchdowns=walker.early_touchdowns,
+            blocked_swings=walker.blocked_swings, hand_error_m=self.hand_errors() if self.hands else None,
+            payload_known_kg=self.payload_kg(sim), gait=self.gait)
 
     def hand_errors(self) -> dict[str, float]:
         """Ground truth palm distance from each target, in the pelvis frame (for the summary only)."""
@@ -129,64 +175,21 @@ class WalkRun:
                 for side, target in self.hands.items()}
 
 
-def run(seed: int = 0, duration: float | None = None, perturbations=(), out_dir=None, video=None, extra=None) -> dict:
-    extra = extra or {}
-    tx, ty = parse_target(extra.get("target"))
-    heading = extra.get("heading")
-    hands = {side: parse_point(extra.get(side), side) for side in SIDES}
-    gait = extra.get("gait") or DEFAULT_GAIT
-    if gait not in GAITS:
-        raise ValueError(f"walk: --gait must be one of {sorted(GAITS)}, got {gait!r}")
-    walk = WalkRun(seed, perturbations, params=GAITS[gait](), hands=hands,
-                   payload_kg=0.0 if extra.get("unmodelled_load") else None)
-    sim, walker = walk.sim, walk.walker
-    x0, y0, _ = walk.world.start
-    distance = float(np.hypot(tx - x0, ty - y0))
-    if duration is None:
-        duration = 10.0 + 3.0 * distance + (0.0 if heading is None else 3.0)
-    episode = Episode("walk", sim, seed, duration, out_dir, video)
-    walker.set_target(tx, ty, heading)
-    arrived_at, path = None, 0.0
-    x, y, _ = sim.pelvis_position().tolist()
-    for _ in episode.progress():
-        walk.step()
-        if not episode.after_step():
-            break
-        x_new, y_new, _ = sim.pelvis_position().tolist()  # (plain floats: this runs every 2 ms step)
-        path += math.hypot(x_new - x, y_new - y)
-        x, y = x_new, y_new
-        if walker.arrived and arrived_at is None:
-            arrived_at = sim.time
-        elif not walker.arrived:
-            arrived_at = None
-        if arrived_at is not None and sim.time - arrived_at >= SETTLE_TIME:
-            break
-    final = sim.pelvis_position()
-    error = float(np.hypot(final[0] - tx, final[1] - ty))
-    reached = arrived_at is not None and error <= SUCCESS_RADIUS
-    time_to_target = arrived_at if reached else None
-    _plot(walk, episode)
-    return episode.summary(
-        success=reached, target=[tx, ty], heading=heading, final_pelvis=[round(float(v), 4) for v in final],
-        final_error_m=round(error, 4), final_heading_rad=round(walker.state.yaw, 4),
-        time_to_target_s=None if time_to_target is None else round(time_to_target, 3),
-        mean_speed_m_s=None if time_to_target is None else round(distance / time_to_target, 3),
-        path_speed_m_s=None if time_to_target is None else round(path / time_to_target, 3),
-        steps=walker.steps_taken, step_adjustments=walker.recoveries, early_touchdowns=walker.early_touchdowns,
-        blocked_swings=walker.blocked_swings, hand_error_m=walk.hand_errors() if walk.hands else None,
-        payload_known_kg=walk.payload_kg, gait=gait,
-        joint_rate_hz=round(1.0 / sim.dt, 1), walker_rate_hz=round(1.0 / walker.p.period, 1))
+def _planned_zmp(walker) -> np.ndarray:
+    """The ZMP the walker's preview controller plans now (its efference copy for the stability level)."""
+    preview = walker.pc if hasattr(walker, "pc") else walker.plan.pc
+    return np.asarray(preview.zmp, float).copy()
 
 
-def _plot(walk: WalkRun, episode: Episode) -> None:
+def _plot(trace, episode) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    if not walk.trace:
+    if not trace:
         return
-    a = np.array(walk.trace)
+    a = np.array(trace)
     t = a[:, 0]
     fig, axes = plt.subplots(3, 1, figsize=(7, 8), sharex=True)
     for ax, i, name in ((axes[0], 1, "sagittal (x)"), (axes[1], 2, "lateral (y)")):

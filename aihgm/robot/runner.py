@@ -1,0 +1,254 @@
+r"""The one runner: the robot's hierarchical model, inverted level by level on its clocks, drives the simulator.
+
+Every robot task is a configuration (:class:`Task`): a world, the stability level's policy components, a success
+test. :func:`run` builds the model (:func:`aihgm.robot.model.valkyrie_hierarchy`), applies the lesions to it, and
+ticks each level on its clock. Per 2 ms physics step:
+
+1. the simulator is sensed (the encoders and velocities every step; the pelvis IMU's accelerometer every step; the
+   whole proprioception, with IMUs and foot F/T, at a stability tick);
+2. **joint level** (500 Hz): its Kalman belief (:class:`~aihgm.robot.joint.JointBelief`);
+3. at a tick of the **planning level** (0.5 Hz), its categorical belief over the task (the command seen exactly);
+4. at a tick of the **stability level** (25 Hz): the ascending joint-state message arrives (the joint posterior, times
+   the link's gain, plus its noise, after its delay), its belief is updated
+   (:class:`~aihgm.robot.stability.StabilityBelief`), and its policy components act on it: the arms' component, then
+   the legs' (:class:`Task`), whose command descends to the joint level (after the link's delay);
+5. the joint level's policy, the impedance reflex about the descending set point (a first-order hold over the
+   stability period, :math:`q_d(t) = q_{set} - \dot q_{set} (T - t)`), gives the torques the simulator's drives apply.
+
+Perception runs bottom-up and action top-down within a step, so each level acts on a belief that has seen this
+step's sensations. The simulator is the stateful side; the levels' updates are the tested fast forms of the model's
+message passing. Read-outs (free energy, its complexity and accuracy, prediction errors per modality) are recorded
+per tick of each level (:mod:`aihgm.robot.records`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections import deque
+
+import numpy as np
+
+from aihgm.components.locomotion.leg_ik import RobotKinematics
+from aihgm.lesions.lesions import Lesion, apply
+from aihgm.messages.gaussian import reflex_torque
+from aihgm.robot import records
+from aihgm.robot.joint import JointBelief, reflex_parameters
+from aihgm.robot.model import (
+    ARM_JOINT_NAMES, JOINT, PLANNING, PLANNING_PERIOD, STABILITY, STABILITY_PERIOD, valkyrie_hierarchy,
+)
+from aihgm.robot.planning import PlanningBelief
+from aihgm.robot.stability import StabilityBelief
+from aihgm.sim.simulator import Simulator
+from aihgm.tasks.episode import Episode
+from aihgm.worlds import build_world
+
+
+@dataclasses.dataclass
+class Command:
+    """The stability level's descending message to the joint level, held for its period."""
+
+    q: np.ndarray  # set points at the end of the period
+    dq: np.ndarray  # their rate over the period (the first-order hold)
+    tau: np.ndarray  # feedforward torque
+    kd: np.ndarray  # damping: the velocity's precision
+    zmp: np.ndarray  # the ZMP the legs' policy plans (its efference copy, for the stability level's transition)
+    period: float
+
+
+class Task:
+    """A robot task as a configuration of the one runner. Subclasses set ``name``, ``command``, ``world``,
+    ``default_duration`` and implement :meth:`legs` (and optionally :meth:`arms`, :meth:`after_step`,
+    :meth:`finish`)."""
+
+    name = "task"
+    command = "stand"
+    world = "flat"
+    default_duration = 10.0
+
+    def start_pose(self, seed: int) -> dict[str, float] | None:
+        return None
+
+    def duration(self, world) -> float:
+        """Simulated seconds when the command line gives none."""
+        return self.default_duration
+
+    def payload_kg(self, sim: Simulator) -> float:
+        """The carried load the robot's model knows of (the task picked it up)."""
+        return 0.0
+
+    def setup(self, sim: Simulator, kinematics: RobotKinematics, estimator) -> None:
+        """Build the stateful policy components for ``sim``."""
+
+    def expected_contact(self) -> dict | None:
+        return None
+
+    def arms(self, prop, st, time: float) -> np.ndarray | None:
+        """The ``arms`` action: arm joint set points (``ARM_JOINT_NAMES`` order), or None to hold the legs' choice."""
+        return None
+
+    def legs(self, prop, st, first, arms, time: float) -> Command:
+        raise NotImplementedError
+
+    def after_step(self, sim: Simulator) -> bool:
+        """Book-keeping after each physics step; False ends the run early."""
+        return True
+
+    def finish(self, sim: Simulator, episode: Episode) -> tuple[bool, dict]:
+        """(success, the task's own summary fields); plots go to ``episode.out``."""
+        return True, {}
+
+
+class MessageLine:
+    """A link's message on the host: ``gain`` times the value plus the link's noise, arriving ``delay`` seconds (fast
+    ticks) after it was sent. Before the first message arrives, :meth:`receive` gives None."""
+
+    def __init__(self, link, dt: float, seed: int):
+        self.gain, self.noise = float(link.gain), float(link.noise)
+        self.steps = int(round(float(link.delay) / dt))
+        self.rng = np.random.default_rng([int(link.noise_seed), seed])
+        self.line: deque = deque()
+
+    def send(self, k: int, value):
+        self.line.append((k, value))
+
+    def receive(self, k: int):
+        """The newest message sent at or before step k − delay, and the step it arrived."""
+        value = None
+        while self.line and self.line[0][0] + self.steps <= k:
+            sent, value = self.line.popleft()
+            self.arrived = sent + self.steps
+            self.held = value
+        return getattr(self, "held", None), getattr(self, "arrived", None)
+
+    def transmit(self, x: np.ndarray) -> np.ndarray:
+        """The message's content: gain × x + noise."""
+        out = x if self.gain == 1.0 else self.gain * x
+        if self.noise > 0:
+            out = out + self.rng.normal(0.0, self.noise, np.shape(x))
+        return out
+
+
+def build_model(sim: Simulator, command: str, lesions=()):
+    """The robot's model for ``sim`` (its joints, its sensors' declared noise), lesions applied in order."""
+    model = valkyrie_hierarchy(sim.joints, sim.dt, sim.sensor_noise, command=command)
+    return apply(model, lesions)
+
+
+class Runner:
+    """One run of ``task`` through the robot's model: :meth:`step` advances one physics step, :meth:`run` runs to
+    the end and writes the summary. ``out_dir=False`` keeps nothing on disk (trials of a study)."""
+
+    def __init__(self, task: Task, seed: int = 0, duration: float | None = None, perturbations=(),
+                 lesions: list[Lesion] = (), out_dir=None, video=None):
+        self.task, self.lesions = task, list(lesions)
+        self.world = build_world(task.world, list(perturbations))
+        self.sim = sim = Simulator(self.world, seed=seed, pose=task.start_pose(seed))
+        self.model = build_model(sim, task.command, self.lesions)
+        self.episode = Episode(task.name, sim, seed, task.duration(self.world) if duration is None else duration,
+                               out_dir, video)
+        self.dt, self.period = sim.dt, STABILITY_PERIOD * sim.dt
+        self.joint = JointBelief(self.model, capacity=self.episode.steps)
+        self.kp, self.effort, self.reflex_gain = reflex_parameters(self.model)
+        kinematics = RobotKinematics(sim.joints, task.payload_kg(sim))
+        self.stability = StabilityBelief(self.model, kinematics, self.world.start[:2])
+        task.setup(sim, kinematics, self.stability.estimator)
+        self.planning = PlanningBelief(self.model)
+        self.up = MessageLine(_link(self.model, f"{JOINT}->{STABILITY}"), self.dt, seed)
+        self.down = MessageLine(_link(self.model, f"{STABILITY}->{JOINT}"), self.dt, seed)
+        self.stability_log, self.planning_log = records.TickLog(), records.TickLog()
+        self.zmp_plan = np.zeros(2)  # (the first tick's prior is the initial one: no plan is read)
+        self.hold = None  # the joint level's set point before the first command arrives: where it believes it is
+        self.k = 0
+        self.done = False
+
+    def step(self) -> bool:
+        """One 2 ms physics step through the levels; returns False once the run has ended (a fall, or the task)."""
+        sim, joint, k = self.sim, self.joint, self.k
+        tick = k % STABILITY_PERIOD == 0
+        if tick:
+            prop = sim.sense()
+            y_q, y_v = prop.q, prop.dq
+        else:
+            y_q, y_v = sim.sense_joints()
+            self.stability.imu_sample(*sim.sense_pelvis_imu(), self.dt)
+        joint.update(y_q, y_v)
+        if self.up.steps:
+            self.up.send(k, (joint.q.copy(), joint.dq.copy()))
+        if tick:
+            self._stability_tick(prop, k)
+        command, arrived = self.down.receive(k)
+        if command is None:
+            if self.hold is None:
+                n = len(sim.joints)
+                self.hold = Command(joint.q.copy(), np.zeros(n), np.zeros(n), _default_kd(sim), np.zeros(2), self.period)
+            command, arrived = self.hold, k
+        elapsed = (k - arrived + 1) * self.dt
+        q_d = command.q - command.dq * max(command.period - elapsed, 0.0)
+        torque = reflex_torque(joint.q, joint.dq, q_d, self.kp, command.kd, self.effort, command.dq, command.tau)
+        sim.step(torque if self.reflex_gain == 1.0 else self.reflex_gain * torque)
+        self.k += 1
+        if not self.episode.after_step() or not self.task.after_step(sim) or self.k >= self.episode.steps:
+            self.done = True
+        return not self.done
+
+    def _stability_tick(self, prop, k: int) -> None:
+        t, task = self.sim.time, self.task
+        if (k // STABILITY_PERIOD) % PLANNING_PERIOD == 0:
+            self.planning_log.add(t, self.planning.update())
+        belief = (self.up.receive(k)[0] if self.up.steps else None) or (self.joint.q, self.joint.dq)
+        ascending = dataclasses.replace(prop, q=self.up.transmit(belief[0]), dq=self.up.transmit(belief[1]))
+        first, st, reads = self.stability.update(ascending, task.expected_contact(), self.zmp_plan, self.period)
+        st = _with_posterior_com(st, self.stability.com)
+        self.stability_log.add(t, reads)
+        arms = task.arms(ascending, st, t)
+        command = task.legs(ascending, st, first, arms, t)
+        self.zmp_plan = command.zmp
+        self.down.send(k, command)
+
+    def run(self) -> dict:
+        """Step to the end; returns the summary."""
+        for _ in self.episode.progress():
+            if not self.step():
+                break
+        return self.summary()
+
+    def readouts(self) -> dict:
+        return {JOINT: records.joint_series(self.joint, self.dt), STABILITY: self.stability_log.series(),
+                PLANNING: self.planning_log.series()}
+
+    def summary(self) -> dict:
+        success, fields = self.task.finish(self.sim, self.episode)
+        free_energy = records.write(self.episode.out, self.readouts(), self.world.perturbations)
+        return self.episode.summary(
+            success=success, rates_hz={JOINT: 1 / self.dt, STABILITY: 1 / self.period,
+                                       PLANNING: 1 / (self.period * PLANNING_PERIOD)},
+            lesions=[lesion.as_dict() for lesion in self.lesions], sensor_noise=self.sim.sensor_noise.as_dict(),
+            free_energy=free_energy, **fields)
+
+
+def run(task: Task, **kwargs) -> dict:
+    """Run ``task`` through the robot's model (:class:`Runner`); returns the JSON summary."""
+    return Runner(task, **kwargs).run()
+
+
+def _with_posterior_com(st, com: np.ndarray):
+    """The base state with the stability level's posterior CoM (horizontal position and velocity) in it."""
+    c, v = st.com.copy(), st.com_velocity.copy()
+    c[:2], v[:2] = com[:2], com[2:4]
+    return dataclasses.replace(st, com=c, com_velocity=v)
+
+
+def _default_kd(sim: Simulator) -> np.ndarray:
+    from aihgm.components.impedance import default_gains
+
+    return default_gains(sim.joints).kd.copy()
+
+
+def _link(model, name: str):
+    for link in model.links:
+        if link.name == name:
+            return link
+    raise KeyError(name)
+
+
+__all__ = ["ARM_JOINT_NAMES", "Command", "MessageLine", "Runner", "Task", "build_model", "run"]

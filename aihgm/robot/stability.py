@@ -1,0 +1,194 @@
+r"""The stability level's belief on the host, every 40 ms: what it sees, and its Kalman filter over the pendulum.
+
+**What it sees** (the modalities of :func:`aihgm.robot.model.stability_level`):
+
+- ``leg_odometry``: the CoM position and velocity that the legs put it at, from the ascending joint-state belief.
+  The likelihood's mean is contact-switching leg kinematics (:class:`~aihgm.components.locomotion.BaseEstimator`):
+  a foot the F/T sensors find loaded is anchored where it landed, the pelvis hangs from the anchored feet through
+  forward kinematics of the joint belief (oriented by the pelvis IMU), and the pelvis velocity from the legs is fused
+  with the IMU's accelerometer, which drives its transition (a Kalman filter; Bloesch et al. 2012);
+- ``imu_acceleration``: the pelvis accelerometer's mean horizontal acceleration in the world over the tick,
+  :math:`\frac{1}{T}\sum_i (R_i a_i + g)\,\delta t_i`.
+
+**Its belief** over the declared factors ``com`` and ``zmp`` is the Kalman filter of the level's linear-Gaussian
+model (the matrices read from the model, so a lesion of a precision reaches it): predict under the pendulum with the
+ZMP the policy planned, correct with both modalities, and the read-outs of
+:mod:`aihgm.messages.level_gaussian` (free energy = complexity − accuracy, prediction errors raw and
+precision-weighted per modality). ``tests/robot/test_robot_stability.py`` checks it against the JAX level.
+The posterior CoM is what the legs' policy reads (:meth:`StabilityBelief.update` returns the base state with it).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from aihgm.components.locomotion import make_estimator
+from aihgm.components.locomotion.leg_ik import RobotKinematics, quat_wxyz_to_matrix
+from aihgm.components.locomotion.params import WalkParams
+from aihgm.model import HierarchicalModel
+from aihgm.robot.model import STABILITY
+
+GRAVITY_VECTOR = np.array([0.0, 0.0, -9.81])
+_LOG2PI = math.log(2.0 * math.pi)
+
+
+def _precision_matrix(precision, dim: int) -> np.ndarray:
+    p = np.asarray(precision, float)
+    return p if p.ndim == 2 else np.diag(np.broadcast_to(p, (dim,)))
+
+
+@dataclasses.dataclass(frozen=True)
+class LinearGaussianLevel:
+    """A linear-Gaussian level's matrices, stacked over its factors: z_k = F z_{k-1} + B u_{k-1} + w, w ~ N(0, Q);
+    y_m = H_m z + v_m, v_m ~ N(0, R_m) per modality; z_0 ~ N(m_0, P_0)."""
+
+    factors: tuple[str, ...]
+    F: np.ndarray
+    B: dict  # input name -> matrix
+    Q: np.ndarray
+    H: dict  # modality -> matrix
+    Pi: dict  # modality -> precision matrix
+    m0: np.ndarray
+    P0: np.ndarray
+
+    @classmethod
+    def of(cls, model: HierarchicalModel, name: str, modalities: tuple[str, ...]) -> "LinearGaussianLevel":
+        lv = model.level(name)
+        order = [f.name for f in lv.states]
+        dims = {f.name: f.dim for f in lv.states}
+        start = np.concatenate([[0], np.cumsum([dims[f] for f in order])])
+        at = {f: slice(int(a), int(b)) for f, a, b in zip(order, start[:-1], start[1:])}
+        d = int(start[-1])
+        F, B = np.zeros((d, d)), {}
+        Q, P0, m0 = np.zeros((d, d)), np.zeros((d, d)), np.zeros(d)
+        for f in order:
+            cond = lv.transitions[f]
+            for parent, W in cond.weights.items():
+                W = np.asarray(W, float)
+                if parent in at:
+                    F[at[f], at[parent]] = W
+                else:
+                    B.setdefault(parent, np.zeros((d, W.shape[1])))[at[f]] = W
+            Q[at[f], at[f]] = np.linalg.inv(_precision_matrix(cond.precision, dims[f]))
+            init = lv.initial_states[f]
+            P0[at[f], at[f]] = np.linalg.inv(_precision_matrix(init.precision, dims[f]))
+            m0[at[f]] = np.broadcast_to(np.asarray(init.offset, float), (dims[f],))
+        H, Pi = {}, {}
+        for m in modalities:
+            cond = lv.likelihoods[m]
+            H[m] = np.zeros((lv.modalities[m].dim, d))
+            for parent, W in cond.weights.items():
+                H[m][:, at[parent]] = np.asarray(W, float)
+            Pi[m] = _precision_matrix(cond.precision, lv.modalities[m].dim)
+        return cls(tuple(order), F, B, Q, H, Pi, m0, P0)
+
+
+class KalmanBelief:
+    """The exact Kalman filter of a :class:`LinearGaussianLevel`, with its read-outs at every update."""
+
+    def __init__(self, level: LinearGaussianLevel):
+        self.level = level
+        self.mean, self.cov = None, None
+
+    def update(self, inputs: dict, observations: dict) -> dict:
+        lv = self.level
+        if self.mean is None:
+            m0, P0 = lv.m0.copy(), lv.P0.copy()
+        else:
+            m0 = lv.F @ self.mean + sum(lv.B[u] @ np.asarray(v, float) for u, v in inputs.items())
+            P0 = lv.F @ self.cov @ lv.F.T + lv.Q
+        names = list(observations)
+        H = np.vstack([lv.H[m] for m in names])
+        y = np.concatenate([np.asarray(observations[m], float) for m in names])
+        R = _block([np.linalg.inv(lv.Pi[m]) for m in names])
+        e = y - H @ m0
+        S = H @ P0 @ H.T + R
+        K = np.linalg.solve(S, H @ P0).T
+        mean = m0 + K @ e
+        cov = P0 - K @ S @ K.T
+        cov = 0.5 * (cov + cov.T)
+        self.mean, self.cov = mean, cov
+        return self._readouts(m0, P0, mean, cov, observations, e, H)
+
+    def _readouts(self, m0, P0, mu, S, observations, e, H) -> dict:
+        lv = self.level
+        P0_inv = np.linalg.inv(P0)
+        diff = mu - m0
+        complexity = 0.5 * (np.trace(P0_inv @ S) + diff @ P0_inv @ diff - len(mu)
+                            + np.linalg.slogdet(P0)[1] - np.linalg.slogdet(S)[1])
+        out = {"complexity": complexity}
+        accuracy = 0.0
+        row = 0
+        for m, value in observations.items():
+            Hm, Pi = lv.H[m], lv.Pi[m]
+            em = e[row:row + Hm.shape[0]]
+            row += Hm.shape[0]
+            post = np.asarray(value, float) - Hm @ mu
+            acc = (-0.5 * (post @ Pi @ post + np.trace(Pi @ Hm @ S @ Hm.T)) + 0.5 * np.linalg.slogdet(Pi)[1]
+                   - 0.5 * len(post) * _LOG2PI)
+            accuracy += acc
+            out[f"accuracy/{m}"] = acc
+            out[f"errors/{m}"], out[f"weighted_errors/{m}"] = em, Pi @ em
+        out["accuracy"] = accuracy
+        out["free_energy"] = complexity - accuracy
+        return out
+
+
+def _block(blocks) -> np.ndarray:
+    n = sum(b.shape[0] for b in blocks)
+    out = np.zeros((n, n))
+    i = 0
+    for b in blocks:
+        out[i:i + b.shape[0], i:i + b.shape[0]] = b
+        i += b.shape[0]
+    return out
+
+
+class StabilityBelief:
+    """The stability level's belief update on the host: the modalities from what the level sees, then its Kalman
+    filter. ``kinematics`` is the robot's model (a declared load's mass in it); ``params`` tune the leg odometry's
+    velocity fusion (those of the walker, :class:`~aihgm.components.locomotion.WalkParams`)."""
+
+    MODALITIES = ("leg_odometry", "imu_acceleration")
+
+    def __init__(self, model: HierarchicalModel, kinematics: RobotKinematics, start_xy, params: WalkParams | None = None):
+        self.estimator = make_estimator(kinematics, params or WalkParams())
+        self.kalman = KalmanBelief(LinearGaussianLevel.of(model, STABILITY, self.MODALITIES))
+        self.start_xy = tuple(start_xy)
+        self.state = None
+        self._acc_sum, self._acc_time = np.zeros(2), 0.0
+
+    def imu_sample(self, accelerometer, orientation, dt: float) -> None:
+        """A pelvis IMU sample between ticks: the accelerometer drives the leg odometry's velocity and the mean
+        horizontal acceleration this level sees."""
+        self.estimator.imu_sample(accelerometer, orientation, dt)
+        self._acc_sum += dt * (quat_wxyz_to_matrix(orientation) @ np.asarray(accelerometer, float) + GRAVITY_VECTOR)[:2]
+        self._acc_time += dt
+
+    def update(self, prop, expected_contact: dict | None, zmp_plan, dt: float):
+        """One tick: (first state, base state with the posterior CoM, read-outs). ``prop`` carries the ascending
+        joint-state belief in place of the raw encoders; ``zmp_plan`` is the ZMP the legs' policy planned last tick."""
+        first = None
+        if self.state is None:
+            first = self.estimator.initialise(prop, self.start_xy)
+        st = self.estimator.update(prop, expected_contact)
+        R = quat_wxyz_to_matrix(prop.pelvis_orientation)
+        self._acc_sum += dt * (R @ np.asarray(prop.pelvis_accelerometer, float) + GRAVITY_VECTOR)[:2]
+        self._acc_time += dt
+        observed = {"leg_odometry": np.concatenate([st.com[:2], st.com_velocity[:2]]),
+                    "imu_acceleration": self._acc_sum / self._acc_time}
+        self._acc_sum, self._acc_time = np.zeros(2), 0.0
+        legs = self.kalman.level.B["legs"]
+        u = np.zeros(legs.shape[1])
+        u[-2:] = zmp_plan
+        reads = self.kalman.update({"legs": u}, observed)
+        self.state = st
+        return first, st, reads
+
+    @property
+    def com(self) -> np.ndarray:
+        """The posterior mean of ``com``: (c_x, c_y, ċ_x, ċ_y)."""
+        return self.kalman.mean[:4]
