@@ -2,8 +2,10 @@
 
 Every ``--json`` output is exactly one JSON object on stdout; logs and progress bars go to stderr.
 
-    aihgm model show valkyrie [--json]
-    aihgm run TASK [--seed N] [--duration S] [--perturb NAME[=VALUE]]... [--out DIR] [--video FILE] [--json]
+    aihgm model show valkyrie|valkyrie-hierarchy [--json] [--diagram FILE]
+    aihgm model paths valkyrie-hierarchy [--json]
+    aihgm run TASK [--seed N] [--duration S] [--perturb NAME[=VALUE]]... [--lesion KIND:PATH[=VALUE]]...
+                   [--out DIR] [--video FILE] [--json] [task options: aihgm run TASK --help]
     aihgm bench NAME [--quick] [--json]
 """
 
@@ -32,25 +34,67 @@ def _print(obj: dict, as_json: bool) -> None:
         _RESULT.flush()
 
 
+HIERARCHY = "valkyrie-hierarchy"
+
+
+def _hierarchy():
+    from aihgm.robot.model import valkyrie_hierarchy
+
+    return valkyrie_hierarchy()
+
+
 def _model_show(args: argparse.Namespace) -> int:
+    if args.name == HIERARCHY:
+        from aihgm.robot.describe import describe_hierarchy
+
+        model = _hierarchy()
+        if args.diagram:
+            from pathlib import Path
+
+            from aihgm.model import draw
+
+            path = Path(args.diagram)
+            if path.suffix in (".dot", ".mmd", ".md"):
+                path.write_text(model.to_dot() if path.suffix == ".dot" else model.to_mermaid())
+            else:
+                import matplotlib
+
+                matplotlib.use("Agg")
+                import matplotlib.pyplot as plt
+
+                ax = draw(model)
+                (ax.figure if hasattr(ax, "figure") else plt.gcf()).savefig(path, dpi=110, bbox_inches="tight")
+                plt.close("all")
+        _print(describe_hierarchy(model), args.json)
+        return 0
+    if args.diagram:
+        raise ValueError(f"--diagram: only {HIERARCHY} is a hierarchical model with a diagram")
     from aihgm.body import describe
 
     _print(describe(args.name), args.json)
     return 0
 
 
+def _model_paths(args: argparse.Namespace) -> int:
+    if args.name != HIERARCHY:
+        raise ValueError(f"model paths: unknown model {args.name!r}; known: {HIERARCHY}")
+    from aihgm.robot.lesions import lesionable_paths
+
+    paths = lesionable_paths(_hierarchy())
+    if args.json:
+        _RESULT.write(json.dumps({"model": HIERARCHY, "paths": paths}) + "\n")
+    else:
+        for p in paths:
+            _RESULT.write(f"{p['path']:<36} {p['kind']:<10} {'/'.join(p['lesions']):<28} {json.dumps(p['default'])}\n")
+    _RESULT.flush()
+    return 0
+
+
 def _run(args: argparse.Namespace) -> int:
     from aihgm.tasks import run_task
 
-    summary = run_task(
-        args.task,
-        seed=args.seed,
-        duration=args.duration,
-        perturbations=args.perturb,
-        out_dir=args.out,
-        video=args.video,
-        extra=vars(args),
-    )
+    summary = run_task(args.task, seed=args.seed, duration=args.duration, perturbations=args.perturb,
+                       out_dir=args.out, video=args.video, extra=vars(args), lesions=args.lesion)
     _print(summary, args.json)
     return 0
 
@@ -74,35 +118,39 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="aihgm", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True)
 
-    model = sub.add_parser("model", help="inspect a robot model").add_subparsers(dest="action", required=True)
-    show = model.add_parser("show", help="masses, joints, limits and sensors of a robot")
-    show.add_argument("name", help="robot name, e.g. valkyrie")
+    model = sub.add_parser("model", help="inspect a robot or its hierarchical model").add_subparsers(dest="action", required=True)
+    show = model.add_parser("show", help="a robot's masses, joints, limits and sensors, or the robot's hierarchical model")
+    show.add_argument("name", help=f"valkyrie (the body) or {HIERARCHY} (its three-level generative model)")
+    show.add_argument("--diagram", default=None, metavar="FILE",
+                      help=f"{HIERARCHY}: write its diagram (.png/.svg/.pdf drawn, .dot Graphviz, .mmd Mermaid)")
     show.add_argument("--json", action="store_true")
     show.set_defaults(func=_model_show)
+    paths = model.add_parser("paths", help="every lesionable part of the robot's model, with its kind and default")
+    paths.add_argument("name", help=HIERARCHY)
+    paths.add_argument("--json", action="store_true")
+    paths.set_defaults(func=_model_paths)
 
-    run = sub.add_parser("run", help="run a task in simulation and write DIR/summary.json")
-    run.add_argument("task", help="task name: stand, ...")
-    run.add_argument("--seed", type=int, default=0)
-    run.add_argument("--duration", type=float, default=None, help="simulated seconds (task default if omitted)")
-    run.add_argument("--perturb", action="append", default=[], metavar="NAME[=VALUE]",
-                     help="declared perturbation, repeatable: obstacles, push=J, incline=DEG, glass=MU, amputate=right|left, noise=SIGMA, load=KG")
-    run.add_argument("--out", default=None, help="output folder (default runs/TASK-seedN)")
-    run.add_argument("--video", default=None, help="write an MP4 of the run (offscreen, MUJOCO_GL=egl)")
-    run.add_argument("--json", action="store_true")
-    run.add_argument("--right", default=None, help="reach, walk: right-hand target X,Y,Z (pelvis frame)")
-    run.add_argument("--left", default=None, help="reach, walk: left-hand target X,Y,Z (pelvis frame)")
-    run.add_argument("--frame", default="pelvis", choices=["pelvis", "world"], help="reach: frame of the targets")
-    run.add_argument("--planner", default="mpc", choices=["mpc", "direct"],
-                     help="reach: minimum-jerk MPC (default) or the target sent straight to IK (baseline)")
-    run.add_argument("--target", default=None, help="walk: pelvis target X,Y")
-    run.add_argument("--heading", type=float, default=None, help="walk: final heading in radians")
-    run.add_argument("--gait", default="fast", choices=["fast", "steady"],
-                     help="walk: the fast gait (default: 0.41 m/s on the table's random targets) or the steady one "
-                          "(0.30 m/s; catches a push at more phases of the gait)")
-    run.add_argument("--unmodelled-load", action="store_true",
-                     help="walk: leave the carried load's mass (--perturb load=KG) out of the walker's model, so that "
-                          "feedback alone carries it (default: the walker knows the box it holds)")
-    run.set_defaults(func=_run)
+    from aihgm.tasks import TASKS, task_module
+
+    run = sub.add_parser("run", help=f"run a task in simulation and write DIR/summary.json (tasks: {', '.join(TASKS)})")
+    tasks = run.add_subparsers(dest="task", required=True, metavar="TASK")
+    for name in TASKS:
+        module = task_module(name)
+        task = tasks.add_parser(name, help=(module.__doc__ or "").strip().splitlines()[0],
+                                description=module.__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+        task.add_argument("--seed", type=_seed, default=0)
+        task.add_argument("--duration", type=float, default=None, help="simulated seconds (task default if omitted)")
+        task.add_argument("--perturb", action="append", default=[], metavar="NAME[=VALUE]",
+                          help="declared perturbation, repeatable: obstacles, push=J, incline=DEG, glass=MU, "
+                               "amputate=right|left, noise=SIGMA, load=KG")
+        task.add_argument("--lesion", action="append", default=[], metavar="KIND:PATH[=VALUE]",
+                          help="lesion of the robot's model, repeatable: KIND scale, cut, noise, replace or delay; "
+                               f"PATH from `aihgm model paths {HIERARCHY}` (e.g. scale:joint/precision/encoders=0.01)")
+        task.add_argument("--out", default=None, help="output folder (default runs/TASK-seedN)")
+        task.add_argument("--video", default=None, help="write an MP4 of the run (offscreen, MUJOCO_GL=egl)")
+        task.add_argument("--json", action="store_true")
+        module.add_arguments(task)
+        task.set_defaults(func=_run)
 
     bench = sub.add_parser("bench", help="benchmarks against a baseline measured in the same run")
     bench.add_argument("name", help="benchmark name (a module of aihgm.bench)")
@@ -121,9 +169,35 @@ def _stdout_to_stderr():
     return real
 
 
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--seed must be a non-negative integer, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"--seed must be a non-negative integer, got {text!r}")
+    return value
+
+
+COORDINATE_OPTIONS = ("--target", "--right", "--left")
+
+
+def _join_coordinates(argv: list[str]) -> list[str]:
+    """``--target -1.5,2`` as ``--target=-1.5,2``: argparse would read a value starting with '-' as an option."""
+    out, i = [], 0
+    while i < len(argv):
+        if argv[i] in COORDINATE_OPTIONS and i + 1 < len(argv) and argv[i + 1].startswith("-"):
+            out.append(f"{argv[i]}={argv[i + 1]}")
+            i += 2
+        else:
+            out.append(argv[i])
+            i += 1
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     global _RESULT
-    args = build_parser().parse_args(argv)
+    args = build_parser().parse_args(_join_coordinates(sys.argv[1:] if argv is None else list(argv)))
     _RESULT = _stdout_to_stderr()
     try:
         return args.func(args)

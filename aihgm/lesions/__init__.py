@@ -11,6 +11,7 @@ never edited and the intact model is untouched (so the same seed reproduces the 
   descending message becomes uniform, a continuous one zero); a component outputs zeros;
 - :func:`noise` -- Gaussian noise on a message at every tick (a seeded key), or a one-off perturbation of a
   numeric part (multiplicative, log-normal, for precisions; on the logits for tables);
+- :func:`delay` -- a conduction delay (seconds) on a message;
 - :func:`replace` -- put any value in place of a part (a new component, e.g. random high-level commands).
 
 Each returns the lesioned model; :class:`Lesion` records one (name, path, kind, value) so that a study can log
@@ -18,6 +19,6 @@ and re-apply it. References: in-silico neuropsychology with generative models --
 "Computational neuropsychology and Bayesian inference", Front. Hum. Neurosci. 12:61.
 """
 
-from aihgm.lesions.lesions import Lesion, apply, cut, noise, replace, scale
+from aihgm.lesions.lesions import KINDS, Lesion, apply, cut, delay, noise, replace, scale
 
-__all__ = ["Lesion", "apply", "cut", "noise", "replace", "scale"]
+__all__ = ["KINDS", "Lesion", "apply", "cut", "delay", "noise", "replace", "scale"]

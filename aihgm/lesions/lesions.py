@@ -14,6 +14,7 @@ from aihgm.model.conditionals import Table
 from aihgm.model.links import Ascending, Descending
 
 _TABLE_LETTERS = ("/A/", "/B/", "/D/")
+KINDS = ("scale", "cut", "noise", "replace", "delay")
 
 
 def _link(model, path):
@@ -97,6 +98,13 @@ def noise(model, path: str, std: float, key: jax.Array):
     return model.replace(path, out.astype(np.asarray(value).dtype if np.asarray(value).dtype.kind == "f" else np.float32))
 
 
+def delay(model, path: str, seconds: float):
+    """A conduction delay of ``seconds`` on the message at ``path`` (a link), e.g. ``"stability->joint"``."""
+    if _link(model, path) is None:
+        raise ValueError(f"delay: {path!r} is not a message (link); links: {[k.name for k in model.links]}")
+    return model.replace(f"{path}/delay", float(seconds))
+
+
 def replace(model, path: str, value: Any):
     """The part at ``path`` replaced by ``value`` (a component, a table, a precision, a link)."""
     return model.replace(path, value)
@@ -107,7 +115,7 @@ class Lesion:
     """A loggable lesion: ``Lesion("no proprioception", "joint/precision/encoders", "scale", 0.01)(model)``.
 
     ``kind`` is ``"scale"``, ``"cut"``, ``"noise"`` (``value`` = std; ``key`` a PRNG key or an int seed) or
-    ``"replace"``.
+    ``"replace"`` or ``"delay"`` (``value`` in seconds, on a link).
     """
 
     name: str
@@ -117,8 +125,8 @@ class Lesion:
     key: Any = 0
 
     def __post_init__(self):
-        if self.kind not in ("scale", "cut", "noise", "replace"):
-            raise ValueError(f"Lesion kind must be scale, cut, noise or replace, not {self.kind!r}")
+        if self.kind not in KINDS:
+            raise ValueError(f"Lesion kind must be one of {', '.join(KINDS)}, not {self.kind!r}")
 
     def __call__(self, model):
         if self.kind == "scale":
@@ -128,6 +136,8 @@ class Lesion:
         if self.kind == "noise":
             key = jax.random.PRNGKey(self.key) if isinstance(self.key, int) else self.key
             return noise(model, self.path, self.value, key)
+        if self.kind == "delay":
+            return delay(model, self.path, self.value)
         return replace(model, self.path, self.value)
 
     def as_dict(self) -> dict:

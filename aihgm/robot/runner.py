@@ -203,7 +203,11 @@ class Runner:
         arms = task.arms(ascending, st, t)
         command = task.legs(ascending, st, first, arms, t)
         self.zmp_plan = command.zmp
-        self.down.send(k, command)
+        down = self.down
+        if down.gain != 1.0 or down.noise > 0:  # a lesioned descending message
+            command = dataclasses.replace(command, q=down.transmit(command.q), dq=down.gain * command.dq,
+                                          tau=down.gain * command.tau)
+        down.send(k, command)
 
     def run(self) -> dict:
         """Step to the end; returns the summary."""

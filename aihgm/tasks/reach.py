@@ -145,3 +145,16 @@ def _plot(out, times, hands, goal, joints, joint_names, planner) -> None:
     fig.tight_layout()
     fig.savefig(out / "reach.png", dpi=100)
     plt.close(fig)
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("--right", default=None, help="right palm target X,Y,Z (m, pelvis frame; default 0.45,-0.25,0.05)")
+    parser.add_argument("--left", default=None, help="left palm target X,Y,Z (m, pelvis frame; default 0.45,0.25,0.05)")
+    parser.add_argument("--frame", default="pelvis", choices=["pelvis", "world"], help="frame of the targets")
+    parser.add_argument("--planner", default="mpc", choices=["mpc", "direct"],
+                        help="minimum-jerk MPC (default) or the target sent straight to IK (baseline)")
+
+
+def from_options(options: dict) -> Reach:
+    return Reach(parse_point(options.get("right"), "right"), parse_point(options.get("left"), "left"),
+                 options.get("frame") or "pelvis", options.get("planner") or "mpc")

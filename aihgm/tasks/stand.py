@@ -62,3 +62,11 @@ def _plot_pelvis_height(episode) -> None:
     fig.tight_layout()
     fig.savefig(episode.out / "pelvis_height.png", dpi=100)
     plt.close(fig)
+
+
+def add_arguments(parser) -> None:
+    """``aihgm run stand`` has no options of its own."""
+
+
+def from_options(options: dict) -> Stand:
+    return Stand()

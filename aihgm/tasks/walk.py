@@ -207,3 +207,24 @@ def _plot(trace, episode) -> None:
     fig.tight_layout()
     fig.savefig(episode.out / "com_and_hip_pitch.png", dpi=100)
     plt.close(fig)
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("--target", default=None, help="pelvis target X,Y (m, world frame; default 2,0)")
+    parser.add_argument("--heading", type=float, default=None, help="final heading in radians")
+    parser.add_argument("--right", default=None, help="right palm target X,Y,Z (pelvis frame) to carry at")
+    parser.add_argument("--left", default=None, help="left palm target X,Y,Z (pelvis frame) to carry at")
+    parser.add_argument("--gait", default=DEFAULT_GAIT, choices=sorted(GAITS),
+                        help="the fast gait (default: 0.45 m steps) or the steady one (0.30 m steps; catches a push "
+                             "at more phases of the gait)")
+    parser.add_argument("--unmodelled-load", action="store_true",
+                        help="leave the carried load's mass (--perturb load=KG) out of the robot's model, so that "
+                             "feedback alone carries it (default: the robot knows the box it holds)")
+
+
+def from_options(options: dict) -> Walk:
+    from aihgm.tasks.reach import parse_point
+
+    hands = {side: parse_point(options.get(side), side) for side in ("right", "left")}
+    return Walk(parse_target(options.get("target")), options.get("heading"), hands, options.get("gait") or DEFAULT_GAIT,
+                load_known=not options.get("unmodelled_load"))
