@@ -330,54 +330,62 @@ def test_retarget_keeps_the_swing_continuous_and_lands_on_the_new_foothold():
     assert early.t_lift == st.t_lift and not early.airborne
 
 
+def _tuned(p, **changes):
+    """``p`` with ``changes``: a group's name with a dict of its fields (``catch={"share": 1.0}``), or a top-level
+    field with its value."""
+    from dataclasses import replace
+
+    return replace(p, **{k: replace(getattr(p, k), **v) if isinstance(v, dict) else v for k, v in changes.items()})
+
+
 def _walker_in_single_support(push_velocity=(0.0, 0.0), **params):
     """A walker mid-way through its first single support, its estimated CoM velocity offset by ``push_velocity``;
     the catch's DCM about the planned ZMP (no F/T CoP term) unless ``params`` say otherwise."""
-    from dataclasses import replace
     from types import SimpleNamespace
 
     from aihgm.components.locomotion import WalkingController, WalkParams
 
-    w = WalkingController(tuple(JOINT_NAMES), replace(WalkParams(), **{"recover_cop_weight": 0.0, **params}))
+    params = {**params, "catch": {"cop_weight": 0.0, **params.get("catch", {})}}
+    w = WalkingController(tuple(JOINT_NAMES), _tuned(WalkParams(), **params))
     prop = SimpleNamespace(q=np.array([NOMINAL_POSE[n] for n in JOINT_NAMES]), dq=np.zeros(len(JOINT_NAMES)),
                            pelvis_orientation=np.array([1.0, 0, 0, 0]), pelvis_gyro=np.zeros(3),
                            pelvis_accelerometer=np.array([0.0, 0.0, 9.81]),
                            foot_force={s: np.array([0.0, 0.0, -680.0]) for s in SIDES})
-    w._init(prop)
+    w.initialise(prop, w.est.initialise(prop, w.start[:2]))
     w.set_target(3.0, 0.0)
-    w._begin_walking()
+    w.plan.begin_walking()
     step = w.steps[0]
     w.time = step.t_lift + 0.2
-    w.pc.reset(step.stance + np.array([0.0, 0.03 if step.side == "right" else -0.03]))
-    st = SimpleNamespace(com=np.array([*w.pc.x[0], 1.0]), com_velocity=np.array([*push_velocity, 0.0]))
+    w.plan.pc.reset(step.stance + np.array([0.0, 0.03 if step.side == "right" else -0.03]))
+    st = SimpleNamespace(com=np.array([*w.plan.pc.x[0], 1.0]), com_velocity=np.array([*push_velocity, 0.0]))
     return w, step, st, prop
 
 
 def test_capture_step_moves_the_foothold_with_the_dcm_and_keeps_the_legs_apart():
-    """u = ξ_T − b: a DCM error Δv/ω at the re-aim moves the foothold by ``recover_share`` · Δv/ω · e^{ωT}, T the
+    """u = ξ_T − b: a DCM error Δv/ω at the re-aim moves the foothold by ``catch.share`` · Δv/ω · e^{ωT}, T the
     time to touchdown."""
     w0, step0, st0, prop = _walker_in_single_support()
-    om = np.sqrt(9.81 / w0.com_height)
-    w0._recover(prop, st0, om)
+    om = np.sqrt(9.81 / w0.plan.com_height)
+    w0.catch.recover(prop, st0, om)
     calm = w0.steps[0].end[:2].copy()
     w, step, st, _ = _walker_in_single_support(push_velocity=(0.3, 0.0))
-    w._recover(prop, st, om)
+    w.catch.recover(prop, st, om)
     pushed = w.steps[0]
     T = pushed.t_land - w.time
-    assert T <= w.p.recover_swing_left + 1e-9  # the recovery step lands sooner
+    assert T <= w.p.catch.swing_left + 1e-9  # the recovery step lands sooner
     stance = w.feet[other_side(pushed.side)]
     shift = rot(stance[3]).T @ (pushed.end[:2] - calm)  # in the stance foot's frame (where the clipping acts)
-    expected = rot(stance[3]).T @ np.array([w.p.recover_share * 0.3 / om * np.exp(om * T), 0.0])  # carried to touchdown
+    expected = rot(stance[3]).T @ np.array([w.p.catch.share * 0.3 / om * np.exp(om * T), 0.0])  # carried to touchdown
     assert shift[0] == pytest.approx(expected[0], rel=1e-6) and shift[0] > 0.1  # the foothold moves by exactly that
     local = rot(stance[3]).T @ (pushed.end[:2] - stance[:2])
     sgn = 1.0 if pushed.side == "left" else -1.0
-    assert sgn * local[1] >= w.p.reach_width_min - 1e-9 and local[0] <= w.p.reach_forward + 1e-9
+    assert sgn * local[1] >= w.p.catch.reach_width_min - 1e-9 and local[0] <= w.p.catch.reach_forward + 1e-9
     # a large error is clipped to what the leg reaches
     w2, _, st2, _ = _walker_in_single_support(push_velocity=(3.0, -3.0))
-    w2._recover(prop, st2, om)
+    w2.catch.recover(prop, st2, om)
     s2 = w2.steps[0]
     local2 = rot(stance[3]).T @ (s2.end[:2] - w2.feet[other_side(s2.side)][:2])
-    assert local2[0] == pytest.approx(w2.p.reach_forward)
+    assert local2[0] == pytest.approx(w2.p.catch.reach_forward)
 
 
 def other_side(side):
@@ -385,7 +393,7 @@ def other_side(side):
 
 
 def test_catch_step_diverges_about_the_measured_cop():
-    """With ``recover_cop_weight`` k the catch's DCM diverges about u + k (p − u), p the stance sole's measured CoP:
+    """With ``catch.cop_weight`` k the catch's DCM diverges about u + k (p − u), p the stance sole's measured CoP:
     a CoP Δ ahead of the planned ZMP moves the catch foothold back by share · k Δ (e^{ωT} − 1)."""
     from types import SimpleNamespace
 
@@ -394,7 +402,7 @@ def test_catch_step_diverges_about_the_measured_cop():
 
     footholds = {}
     for k in (0.0, 0.5):
-        w, step, st, prop = _walker_in_single_support(push_velocity=(0.3, 0.0), recover_cop_weight=k)
+        w, step, st, prop = _walker_in_single_support(push_velocity=(0.3, 0.0), catch={"cop_weight": k})
         stance = other_side(step.side)
         f = np.array([0.0, 0.0, -1300.0])
         planned = np.asarray(step.stance, float)  # the planned stance ZMP (held over the single support here)
@@ -404,22 +412,50 @@ def test_catch_step_diverges_about_the_measured_cop():
         prop.foot_force = {stance: f}
         st.load = {stance: 1300.0}
         st.soles = {stance: (np.array([*w.feet[stance][:2], 0.0]), yaw_matrix(w.feet[stance][3]))}
-        om = np.sqrt(9.81 / w.com_height)
-        w._recover(prop, st, om)
+        om = np.sqrt(9.81 / w.plan.com_height)
+        w.catch.recover(prop, st, om)
         footholds[k] = (w.steps[0].end[:2], w.steps[0].t_land - w.time, rot(w.feet[stance][3]))
     (calm, T, R), (cop, _, _) = footholds[0.0], footholds[0.5]
     back = (R.T @ (calm - cop))[0]
-    assert back == pytest.approx(w.p.recover_share * 0.5 * 0.08 * (np.exp(om * T) - 1.0), rel=1e-3) and back > 0.01
+    assert back == pytest.approx(w.p.catch.share * 0.5 * 0.08 * (np.exp(om * T) - 1.0), rel=1e-3) and back > 0.01
 
 
 def test_tilt_matrix_puts_the_sole_normal_on_the_ground_normal():
-    from aihgm.components.locomotion.walker import tilt_matrix
+    from aihgm.components.locomotion.planner import tilt_matrix
 
     n = np.array([-np.sin(0.087), 0.0, np.cos(0.087)])
     R = tilt_matrix(n)
     np.testing.assert_allclose(R[:, 2], n, atol=1e-12)
     np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-12)
     np.testing.assert_allclose(tilt_matrix([0, 0, 1.0]), np.eye(3))
+
+
+class _WalkLoop:
+    """A walker in the simulator's 500 Hz joint loop (``step``: one physics step; the walker ticks every
+    ``ticks`` of them and integrates the pelvis IMU in between), as the walk task runs it."""
+
+    def __init__(self, seed=0, perturbations=(), params=None):
+        from aihgm.components.locomotion import WalkingController, WalkParams
+        from aihgm.sim.simulator import Simulator
+        from aihgm.worlds import build_world
+
+        world = build_world("flat", list(perturbations))
+        self.sim = Simulator(world, seed=seed)
+        self.walker = WalkingController(self.sim.joints, params or WalkParams(), start=world.start)
+        self.ticks = int(round(self.walker.p.period / self.sim.dt))
+        self.k, self.cmd = 0, None
+
+    def step(self) -> None:
+        sim, w = self.sim, self.walker
+        if self.k % self.ticks == 0:
+            prop = sim.sense()
+            self.cmd, q, dq = w.update(prop), prop.q, prop.dq
+        else:
+            q, dq = sim.sense_joints()
+            if w.fuses_imu:
+                w.imu_sample(*sim.sense_pelvis_imu(), sim.dt)
+        sim.step(self.cmd.torque(q, dq, (self.k % self.ticks + 1) * sim.dt, sim.effort))
+        self.k += 1
 
 
 # -- the amputee's stump (issue 6, third round) ---------------------------------------------------------------------
@@ -482,9 +518,8 @@ def test_estimator_infers_the_stump_load_and_contact_from_the_foot_sensor(ampute
 def test_amputee_stands_on_foot_and_stump():
     """From the start pose (the stump in the air) the walker puts the stump down, detects it and stands on foot and
     stump, with the stump carrying weight, for 6 s."""
-    from aihgm.tasks.walk import WalkRun
 
-    run = WalkRun(1, ["amputate=right"])
+    run = _WalkLoop(1, ["amputate=right"])
     sim, walker = run.sim, run.walker
     loads = []
     for k in range(int(6.0 / sim.dt)):
@@ -498,16 +533,14 @@ def test_amputee_stands_on_foot_and_stump():
 
 
 def test_amputee_foot_double_support_is_its_own_and_only_after_the_foot_lands():
-    """``amputee_foot_ds_time`` is the gap between the foot's landing and the stump's lift in the amputee's plan; the
+    """``amputee.foot_ds_time`` is the gap between the foot's landing and the stump's lift in the amputee's plan; the
     stump's landing is still followed by the timing's double support."""
-    from dataclasses import replace
     from aihgm.components.locomotion import WalkParams
-    from aihgm.tasks.walk import WalkRun
 
-    run = WalkRun(0, ["amputate=right"], params=replace(WalkParams(), amputee_foot_ds_time=0.1))
+    run = _WalkLoop(0, ["amputate=right"], params=_tuned(WalkParams(), amputee={"foot_ds_time": 0.1}))
     walker = run.walker
     walker.set_target(4.0, 0.0)
-    while getattr(walker, "mode", "stand") != "walk":
+    while walker.mode != "walk":
         run.step()
     steps, ds = walker.steps, walker.p.timing.ds_time
     assert len(steps) > 4 and ds != pytest.approx(0.1)
@@ -545,9 +578,9 @@ def test_a_recovery_step_on_a_slope_lands_on_the_stance_foot_ground_plane():
     w, step, st, prop = _walker_in_single_support(push_velocity=(-0.3, 0.0))
     stance = other_side(step.side)
     th = np.deg2rad(5.0)
-    w.normal[stance] = np.array([-np.sin(th), 0.0, np.cos(th)])
-    om = np.sqrt(9.81 / w.com_height)
-    w._recover(prop, st, om)
+    w.plan.normal[stance] = np.array([-np.sin(th), 0.0, np.cos(th)])
+    om = np.sqrt(9.81 / w.plan.com_height)
+    w.catch.recover(prop, st, om)
     new = w.steps[0].end
     f = w.feet[stance]
     assert new[2] == pytest.approx(f[2] + np.tan(th) * (new[0] - f[0]))
@@ -570,42 +603,41 @@ def test_sole_cop_inverts_the_ankle_wrench_of_a_ground_force():
 def test_sole_admittance_turns_a_sole_onto_a_ramp_but_not_on_level_ground():
     """A loaded sole whose CoP sits at its toe turns its toe up, but only as far as its measured tilt: a sole on a
     5° ramp (measured toe-up) conforms, one on level ground (a toe-off) stays level; resting flat (CoP inside the
-    sole) it follows its measured tilt with ``sole_follow``."""
-    from dataclasses import replace
+    sole) it follows its measured tilt with ``sole.follow``."""
     from types import SimpleNamespace
 
     from aihgm.body.valkyrie_table import SOLE_DEPTH
     from aihgm.components.locomotion.sole import SOLE_CENTRE_X
     from aihgm.components.locomotion.leg_ik import rpy_matrix
 
-    w, step, _, _ = _walker_in_single_support()
-    stance = other_side(step.side)
+    walkers = {follow: _walker_in_single_support(sole={"follow": follow}) for follow in (0.0, 0.8)}
     th = np.deg2rad(5.0)
 
-    def tick(pitch, cop_x, params):
-        w.p = params
+    def tick(pitch, cop_x, follow):
+        w, step, _, _ = walkers[follow]
+        stance = other_side(step.side)
         f = np.array([0.0, 0.0, -1000.0])
         torque = np.cross([cop_x + SOLE_CENTRE_X, 0.0, -SOLE_DEPTH], f)
         R = yaw_matrix(w.feet[stance][3]) @ rpy_matrix(0.0, pitch, 0.0)
         st = SimpleNamespace(contact={stance: True, step.side: False}, load={stance: 1000.0, step.side: 0.0},
                              soles={stance: (w.feet[stance][:3], R), step.side: (w.feet[step.side][:3], np.eye(3))})
         prop = SimpleNamespace(foot_force={s: f for s in SIDES}, foot_torque={s: torque for s in SIDES})
-        w._sole_admittance(prop, st, step)
-        return w.sole_tilt[stance].copy()
+        w.commander.sole_admittance(prop, st, step)
+        return w.plan.sole_tilt[stance].copy()
 
-    on = replace(w.p, sole_follow=0.0)
     for _ in range(10):  # toe on the ramp: the sole turns toe-up (negative pitch), no further than the ramp
-        tilt = tick(-th, 0.15, on)
+        tilt = tick(-th, 0.15, 0.0)
     assert -th - 1e-9 <= tilt[1] < -0.5 * th and tilt[0] == 0.0
-    w.sole_tilt[stance][:] = 0.0
+    w, step, _, _ = walkers[0.0]
+    w.plan.sole_tilt[other_side(step.side)][:] = 0.0
     for _ in range(10):  # toe-off on level ground (the sole measured toe-down): nothing turns
-        tilt = tick(0.1, 0.15, on)
+        tilt = tick(0.1, 0.15, 0.0)
     assert np.allclose(tilt, 0.0)
     for _ in range(10):  # level within the deadband, CoP inside: nothing either, even following
-        tilt = tick(-0.02, 0.0, replace(on, sole_follow=0.8))
+        tilt = tick(-0.02, 0.0, 0.8)
     assert np.allclose(tilt, 0.0)
     for _ in range(10):  # resting flat on a ramp (CoP inside the sole): follows its measured tilt
-        tilt = tick(-th, 0.0, replace(on, sole_follow=0.8))
+        tilt = tick(-th, 0.0, 0.8)
     assert tilt[1] == pytest.approx(-th, abs=1e-4)
 
 
@@ -668,161 +700,156 @@ def test_estimator_lands_the_foot_on_its_old_ground_after_the_stump_alone_carrie
 
 
 def test_amputee_approach_holds_the_heading_and_aims_on_its_line():
-    """Within ``amputee_approach`` of the target the amputee's heading is held at the bearing to the target, and the
+    """Within ``amputee.approach`` of the target the amputee's heading is held at the bearing to the target, and the
     planner aims at the target's projection on that heading's line, moved across toward it by at most
-    ``amputee_approach_lateral``; farther away it aims at the target itself."""
+    ``amputee.approach_lateral``; farther away it aims at the target itself."""
     from aihgm.components.locomotion.footsteps import Foothold, StepLimits
-    from aihgm.tasks.walk import WalkRun
 
-    run = WalkRun(0, ["amputate=right"])
+    run = _WalkLoop(0, ["amputate=right"])
     w = run.walker
     run.step()  # the walker initialises on its first tick
     lim, p = StepLimits(), w.p
-    mid = w._midpoint()
+    mid = w.plan.midpoint()
     w.set_target(*(mid + [3.0, 0.0]))
     stance = Foothold("left", *w.feet["left"][:2], 0.0)
-    assert w._goal(stance, lim)[0] == pytest.approx(w.target) and w._approach_yaw is None  # far: the target
-    w.set_target(*(mid + [0.6, 0.8 * p.amputee_approach]))  # within reach, off to the side
-    goal, heading, lim_goal = w._goal(stance, lim)
-    bearing = np.arctan2(0.8 * p.amputee_approach, 0.6)
-    assert heading == pytest.approx(bearing) and lim_goal.arrive_distance == p.amputee_approach_arrive
+    assert w.plan.goal(stance, lim)[0] == pytest.approx(w.target) and w.plan.approach.yaw is None  # far: the target
+    w.set_target(*(mid + [0.6, 0.8 * p.amputee.approach]))  # within reach, off to the side
+    goal, heading, lim_goal = w.plan.goal(stance, lim)
+    bearing = np.arctan2(0.8 * p.amputee.approach, 0.6)
+    assert heading == pytest.approx(bearing) and lim_goal.arrive_distance == p.amputee.approach_arrive
     held = bearing + 0.6  # the robot has drifted: the held heading's line passes the target by
-    w._approach_yaw = held
-    goal, heading, _ = w._goal(stance, lim)
+    w.plan.approach.yaw = held
+    goal, heading, _ = w.plan.goal(stance, lim)
     assert heading == held  # held, not re-aimed
     centre = stance.xy + np.array([0.0, -lim.width / 2])  # the centre lies toward the swing (right) side
     e, n = np.array([np.cos(held), np.sin(held)]), np.array([-np.sin(held), np.cos(held)])
     across = n @ (w.target - centre)
-    assert abs(across) > p.amputee_approach_lateral  # so the goal's offset is clipped
-    assert n @ (goal - centre) == pytest.approx(np.sign(across) * p.amputee_approach_lateral)
+    assert abs(across) > p.amputee.approach_lateral  # so the goal's offset is clipped
+    assert n @ (goal - centre) == pytest.approx(np.sign(across) * p.amputee.approach_lateral)
     assert e @ (goal - centre) == pytest.approx(e @ (w.target - centre))
 
 
 def test_amputee_crab_estimate_turns_the_planned_heading_toward_the_foot():
-    """``amputee_crab_gain``: at the foot's landing the crab estimate moves that fraction toward the angle between the
+    """``amputee.crab_gain``: at the foot's landing the crab estimate moves that fraction toward the angle between the
     mean yaw and the feet's midpoint's travel since the foot's previous landing (clipped to 0 … 0.6 rad toward the
     stump); far from the target the planner faces the target turned by it about the step's centre, and on the
     approach it measures the target along and across the walking direction (the held heading turned back by it)."""
     from aihgm.components.locomotion.footsteps import Foothold, StepLimits
-    from aihgm.tasks.walk import WalkRun
 
-    run = WalkRun(0, ["amputate=right"])
+    run = _WalkLoop(0, ["amputate=right"])
     w = run.walker
     run.step()  # the walker initialises on its first tick
     p, lim = w.p, StepLimits(width=0.34)
-    assert w._crab == 0.0 and p.amputee_crab_gain > 0
+    assert w.plan.approach.crab == 0.0 and p.amputee.crab_gain > 0
     yaw, gamma = 0.3, 0.4  # facing 0.3 rad, the midpoint travels 0.4 rad right of that (toward the right stump)
     feet = {s: w.feet[s].copy() for s in ("left", "right")}
     for s in feet:
         feet[s][3] = yaw
-    w.feet = {s: f.copy() for s, f in feet.items()}
-    w._update_crab()  # the first landing only records the midpoint
-    assert w._crab == 0.0
+    w.plan.feet = {s: f.copy() for s, f in feet.items()}
+    w.plan.approach.update_crab(w.plan.midpoint(), w.plan.mean_yaw())  # the first landing only records the midpoint
+    assert w.plan.approach.crab == 0.0
     travel = 0.25 * np.array([np.cos(yaw - gamma), np.sin(yaw - gamma)])
     for s in w.feet:
         w.feet[s][:2] += travel
-    w._update_crab()
-    assert w._crab == pytest.approx(p.amputee_crab_gain * gamma)
+    w.plan.approach.update_crab(w.plan.midpoint(), w.plan.mean_yaw())
+    assert w.plan.approach.crab == pytest.approx(p.amputee.crab_gain * gamma)
     for s in w.feet:  # travel 1 rad right of the yaw (a catch step): the measurement is clipped at 0.6
         w.feet[s][:2] += 0.25 * np.array([np.cos(yaw - 1.0), np.sin(yaw - 1.0)])
-    crab = w._crab
-    w._update_crab()
-    assert w._crab == pytest.approx(crab + p.amputee_crab_gain * (0.6 - crab))
+    crab = w.plan.approach.crab
+    w.plan.approach.update_crab(w.plan.midpoint(), w.plan.mean_yaw())
+    assert w.plan.approach.crab == pytest.approx(crab + p.amputee.crab_gain * (0.6 - crab))
     # far: the target turned by the estimate about the centre, so the bearing is γ left of the target's
-    w._crab = gamma
-    mid = w._midpoint()
+    w.plan.approach.crab = gamma
+    mid = w.plan.midpoint()
     w.set_target(*(mid + [3.0, 0.0]))
     stance = Foothold("left", *w.feet["left"][:2], 0.0)
     centre = stance.xy + np.array([0.0, -lim.width / 2])
-    goal = w._goal(stance, lim)[0]
+    goal = w.plan.goal(stance, lim)[0]
     assert np.hypot(*(goal - centre)) == pytest.approx(np.hypot(*(w.target - centre)))
     bearing = lambda q: np.arctan2(*(q - centre)[::-1])  # noqa: E731
     assert bearing(goal) == pytest.approx(bearing(w.target) + gamma)
     # the approach: the heading held at the bearing plus γ; the target lies straight along the walking direction m
     w.set_target(*(mid + [0.8, 0.0]))
-    goal, heading, _ = w._goal(stance, lim)
+    goal, heading, _ = w.plan.goal(stance, lim)
     assert heading == pytest.approx(np.arctan2(*(w.target - mid)[::-1]) + gamma)
     e, n = np.array([np.cos(heading), np.sin(heading)]), np.array([-np.sin(heading), np.cos(heading)])
     m = np.array([np.cos(heading - gamma), np.sin(heading - gamma)])
     g = w.target - centre
     assert e @ (goal - centre) == pytest.approx(m @ g)
-    assert n @ (goal - centre) == pytest.approx(np.clip(np.array([-m[1], m[0]]) @ g, -p.amputee_approach_lateral,
-                                                        p.amputee_approach_lateral))
+    assert n @ (goal - centre) == pytest.approx(np.clip(np.array([-m[1], m[0]]) @ g, -p.amputee.approach_lateral,
+                                                        p.amputee.approach_lateral))
 
 
 def test_amputee_stop_on_the_resting_point():
-    """``amputee_stop_radius``: on the approach the walk may end when the resting point (``amputee_stump_share``
+    """``amputee.stop_radius``: on the approach the walk may end when the resting point (``amputee.stump_share``
     of the way from the foot to the stump) is within the radius of the target and the feet are within
-    ``amputee_stop_stagger`` of side by side; standing, the walker counts as arrived within ``amputee_stand_radius``."""
-    from dataclasses import replace
-
+    ``amputee.stop_stagger`` of side by side; standing, the walker counts as arrived within ``amputee.stand_radius``."""
     from aihgm.components.locomotion import WalkParams
-    from aihgm.tasks.walk import WalkRun
 
-    run = WalkRun(0, ["amputate=right"], params=replace(WalkParams(), amputee_stop_radius=0.13,
-                                                       amputee_stand_radius=0.16))
+    run = _WalkLoop(0, ["amputate=right"], params=_tuned(WalkParams(), amputee={"stop_radius": 0.13,
+                                                                                 "stand_radius": 0.16}))
     w = run.walker
     run.step()
     p = w.p
     feet = {"left": np.array([1.0, 0.17, 0.0, 0.0]), "right": np.array([1.0, -0.17, 0.0, 0.0])}
-    w.feet = {s: f.copy() for s, f in feet.items()}
-    rest = feet["left"][:2] + p.amputee_stump_share * (feet["right"][:2] - feet["left"][:2])
+    w.plan.feet = {s: f.copy() for s, f in feet.items()}
+    rest = feet["left"][:2] + p.amputee.stump_share * (feet["right"][:2] - feet["left"][:2])
     w.set_target(*(rest + [0.12, 0.0]))
-    assert not w._rest_near(feet)  # not on the approach yet
-    w._approach_yaw = 0.0
-    assert w._rest_near(feet)
+    assert not w.plan.rest_near(feet)  # not on the approach yet
+    w.plan.approach.yaw = 0.0
+    assert w.plan.rest_near(feet)
     w.set_target(*(rest + [0.14, 0.0]))
-    assert not w._rest_near(feet)  # beyond the stop radius ...
-    assert not w._wants_to_walk()  # ... but within the standing one
+    assert not w.plan.rest_near(feet)  # beyond the stop radius ...
+    assert not w.plan.wants_to_walk()  # ... but within the standing one
     w.set_target(*(rest + [0.17, 0.0]))
-    assert w._wants_to_walk()
+    assert w.plan.wants_to_walk()
     staggered = {s: f.copy() for s, f in feet.items()}
-    staggered["right"][0] += p.amputee_stop_stagger + 0.05  # the stump well ahead of the foot
-    w.set_target(*(feet["left"][:2] + p.amputee_stump_share * (staggered["right"][:2] - feet["left"][:2])))
-    assert not w._rest_near(staggered)
+    staggered["right"][0] += p.amputee.stop_stagger + 0.05  # the stump well ahead of the foot
+    w.set_target(*(feet["left"][:2] + p.amputee.stump_share * (staggered["right"][:2] - feet["left"][:2])))
+    assert not w.plan.rest_near(staggered)
 
 
 def test_catch_prediction_scales_the_divergence_by_kappa_and_keeps_the_minimum_lead():
-    """ξ_T = u + (ξ − u) e^{κωT} (``recover_capture_omega`` κ), and with ``recover_min_lead`` d the catch foothold lies
+    """ξ_T = u + (ξ − u) e^{κωT} (``catch.capture_omega`` κ), and with ``catch.min_lead`` d the catch foothold lies
     at least d behind ξ_T along the stance heading."""
     predicted = {}
     for kappa in (1.0, 0.8):
-        w, step, st, prop = _walker_in_single_support(push_velocity=(0.3, 0.0), recover_capture_omega=kappa,
-                                                      recover_min_lead=0.10)
-        om = np.sqrt(9.81 / w.com_height)
-        w._recover(prop, st, om)
+        w, step, st, prop = _walker_in_single_support(push_velocity=(0.3, 0.0), catch={"capture_omega": kappa,
+                                                                             "min_lead": 0.10})
+        om = np.sqrt(9.81 / w.plan.com_height)
+        w.catch.recover(prop, st, om)
         rec, new = w.last_recovery, w.steps[0]
         xi_T = rec["u"] + (rec["xi"] - rec["u"]) * np.exp(kappa * om * rec["T"])
         assert rec["xi_T"] == pytest.approx(xi_T, abs=5e-3)
         stance = w.feet[other_side(new.side)]
         e = rot(stance[3])[:, 0]
         assert e @ (rec["xi_T"] - new.end[:2]) >= 0.10 - 2e-3  # ξ_T leads the foothold by at least d
-        assert (rot(stance[3]).T @ (new.end[:2] - stance[:2]))[0] < w.p.reach_forward  # (not clipped by the reach)
+        assert (rot(stance[3]).T @ (new.end[:2] - stance[:2]))[0] < w.p.catch.reach_forward  # (not clipped by the reach)
         predicted[kappa] = e @ rec["xi_T"]
     assert predicted[0.8] < predicted[1.0] - 0.01  # a slower divergence predicted: the foot lands less far ahead
 
 
 def test_slope_limit_shortens_a_step_planned_on_level_ground_once_its_stance_sole_tilts():
-    """``slope_limit_phase``: early in a swing planned on a level sole, the stance sole now believed on a 5° ramp,
-    the foothold comes back to ``slope_max_forward`` ahead of it, on its plane; level, or later in the swing, nothing
+    """``slope.limit_phase``: early in a swing planned on a level sole, the stance sole now believed on a 5° ramp,
+    the foothold comes back to ``slope.max_forward`` ahead of it, on its plane; level, or later in the swing, nothing
     changes."""
     th = np.deg2rad(5.0)
     results = {}
     for case, (tilted, phase) in {"ramp": (True, 0.1), "level": (False, 0.1), "late": (True, 0.5)}.items():
-        w, step, st, prop = _walker_in_single_support(slope_limit_phase=0.3)
+        w, step, st, prop = _walker_in_single_support(slope={"limit_phase": 0.3})
         stance = other_side(step.side)
         w.time = step.t_lift + phase * (step.t_land - step.t_lift)
         st.contact = {stance: True}
         if tilted:
-            w.normal[stance] = np.array([-np.sin(th), 0.0, np.cos(th)])
+            w.plan.normal[stance] = np.array([-np.sin(th), 0.0, np.cos(th)])
         before = step.end.copy()
-        w._slope_limit(st)
+        w.plan.limit_on_slope(st)
         f = w.feet[stance]
         results[case] = (w.steps[0].end, before, f, w.slope_limits)
     end, before, f, count = results["ramp"]
     local = rot(f[3]).T @ (end[:2] - f[:2])
     assert (rot(f[3]).T @ (before[:2] - f[:2]))[0] > 0.25  # planned as a long step
-    assert local[0] == pytest.approx(0.15) and count == 1  # ``slope_max_forward``
+    assert local[0] == pytest.approx(0.15) and count == 1  # ``slope.max_forward``
     assert end[2] == pytest.approx(f[2] + np.tan(th) * (end[0] - f[0]))  # on the stance sole's plane, up the ramp
     for case in ("level", "late"):
         end, before, _, count = results[case]
@@ -830,25 +857,25 @@ def test_slope_limit_shortens_a_step_planned_on_level_ground_once_its_stance_sol
 
 
 def test_double_support_after_a_landing_follows_the_dcm():
-    """``recover_ds_land_lead``: a landing with the DCM ahead of the landed sole lifts the next swing within
-    ``recover_ds_land_time``; with the DCM behind it, or (``recover_ds_land_catch_only``) a landing that is not a
+    """``catch.ds_land_lead``: a landing with the DCM ahead of the landed sole lifts the next swing within
+    ``catch.ds_land_time``; with the DCM behind it, or (``catch.ds_land_catch_only``) a landing that is not a
     catch's, the next lift keeps its planned time."""
     lifts = {}
     for v, catch_only in ((0.3, False), (2.0, False), (2.0, True)):
-        w, step, st, prop = _walker_in_single_support(push_velocity=(v, 0.0), recover_ds_land_lead=0.0,
-                                                      recover_ds_land_catch_only=catch_only)
-        w.state = st
+        w, step, st, prop = _walker_in_single_support(push_velocity=(v, 0.0), catch={"ds_land_lead": 0.0,
+                                                                             "ds_land_catch_only": catch_only})
+        w.plan.state = st
         w.feet[step.side] = step.end.copy()  # it has landed where planned
         w.time = step.t_land
         w.steps.pop(0)
         planned = w.steps[0].t_lift
-        lifts[v, catch_only] = (w._lift_after_landing(step), planned, w.time)
+        lifts[v, catch_only] = (w.catch.lift_after_landing(step), planned, w.time)
     lift, planned, now = lifts[0.3, False]
     assert lift == planned > now + 0.1  # the DCM behind the new stance foot: the double support as planned
     lift, planned, now = lifts[2.0, False]
     assert lift == pytest.approx(now + 0.02) and planned > now + 0.1
     lift, planned, now = lifts[2.0, True]
-    assert lift == planned  # ``recover_ds_land_catch_only``: a nominal step's landing (no catch) keeps its timing
+    assert lift == planned  # ``catch.ds_land_catch_only``: a nominal step's landing (no catch) keeps its timing
 
 
 def test_pelvis_and_swing_yaw_windows_spread_the_turn_over_the_swing():
@@ -870,15 +897,15 @@ def test_pelvis_and_swing_yaw_windows_spread_the_turn_over_the_swing():
 
 @pytest.mark.parametrize("direction", [1.0, -1.0])
 def test_recover_clip_turn_bounds_the_catch_steps_own_turn(direction):
-    """``recover_clip_turn``: the re-aimed step turns from its stance foot at most ``recover_max_turn`` (out toward the
+    """``catch.clip_turn``: the re-aimed step turns from its stance foot at most ``catch.max_turn`` (out toward the
     swing side, in toward the stance); off, it keeps its planned yaw."""
     yaws = {}
     for clip in (False, True):
-        w, step, st, prop = _walker_in_single_support(push_velocity=(0.3, 0.0), recover_clip_turn=clip)
+        w, step, st, prop = _walker_in_single_support(push_velocity=(0.3, 0.0), catch={"clip_turn": clip})
         stance = w.feet[other_side(step.side)]
         sgn = 1.0 if step.side == "left" else -1.0
         w.steps[0].end[3] = stance[3] + direction * sgn * 1.0
-        w._recover(prop, st, np.sqrt(9.81 / w.com_height))
+        w.catch.recover(prop, st, np.sqrt(9.81 / w.plan.com_height))
         yaws[clip] = wrap(w.steps[0].end[3] - stance[3])
     assert yaws[False] == pytest.approx(direction * sgn * 1.0)
     assert yaws[True] == pytest.approx(direction * sgn * (0.40 if direction > 0 else 0.20))
@@ -886,15 +913,15 @@ def test_recover_clip_turn_bounds_the_catch_steps_own_turn(direction):
 
 @pytest.mark.parametrize("closing", [0.35, None])
 def test_the_closing_step_has_its_own_single_support(closing):
-    """``closing_ss_time``: the step that brings the feet side by side at the target swings in that time; the steps
+    """``planner.closing_ss_time``: the step that brings the feet side by side at the target swings in that time; the steps
     before it keep the nominal single support (None: the closing step too)."""
-    w, _, _, prop = _walker_in_single_support(closing_ss_time=closing)
-    w._init(prop)  # standing again, walking to a nearer target
+    w, _, _, prop = _walker_in_single_support(planner={"closing_ss_time": closing})
+    w.initialise(prop, w.est.initialise(prop, w.start[:2]))  # standing again, walking to a nearer target
     w.set_target(1.5, 0.0)
-    w._begin_walking()
+    w.plan.begin_walking()
     ss = [round(s.t_land - s.t_lift, 6) for s in w.steps]
     nominal = w.p.timing.ss_time
-    assert w.final_planned and len(ss) >= 4
+    assert w.plan.final_planned and len(ss) >= 4
     assert np.hypot(*(w.steps[-1].end[:2] - w.steps[-2].end[:2])) == pytest.approx(w.p.limits.width, abs=0.02)
     assert ss[-1] == pytest.approx(nominal if closing is None else closing)
     assert all(t == pytest.approx(nominal) for t in ss[1:-1])  # (the first step may be a short turning one)
@@ -902,93 +929,94 @@ def test_the_closing_step_has_its_own_single_support(closing):
 
 @pytest.mark.parametrize("speed", [0.0, 0.4])
 def test_a_plan_made_while_walking_turns_less(speed):
-    """``turn_limits_moving``: planned while the estimated CoM moves faster than ``turn_moving_speed``, every step
+    """``planner.turn_limits_moving``: planned while the estimated CoM moves faster than ``planner.turn_moving_speed``, every step
     of a turn toward a target behind turns its foot at most the moving limit; from standing, ``limits``."""
     from types import SimpleNamespace
 
-    w, _, _, prop = _walker_in_single_support(turn_limits_moving=(0.2, 0.1))
-    w._init(prop)
+    w, _, _, prop = _walker_in_single_support(planner={"turn_limits_moving": (0.2, 0.1)})
+    w.initialise(prop, w.est.initialise(prop, w.start[:2]))
     w.set_target(-2.0, 0.3)  # behind, a little to the left
-    w.state = SimpleNamespace(com_velocity=np.array([speed, 0.0, 0.0]))  # the estimate's CoM velocity
-    w._begin_walking()
+    w.plan.state = SimpleNamespace(com_velocity=np.array([speed, 0.0, 0.0]))  # the estimate's CoM velocity
+    w.plan.begin_walking()
     stance = {s: w.feet[s][3] for s in SIDES}
     turns = []
     for step in w.steps[:6]:  # each foot's yaw relative to the stance foot's when it swings
         turns.append(abs(wrap(step.end[3] - stance[other_side(step.side)])))
         stance[step.side] = step.end[3]
-    limit = 0.2 if speed > w.p.turn_moving_speed else w.p.limits.max_turn_out
+    limit = 0.2 if speed > w.p.planner.turn_moving_speed else w.p.limits.max_turn_out
     assert max(turns) == pytest.approx(limit, abs=1e-6)
 
 
 def test_the_feedback_reads_the_momentum_corrected_dcm_only_while_no_catch_is_under_way():
-    """``dcm_feedback_momentum``: ξ + (L_y, −L_x) / (m h ω) while walking calmly; during a catch (and its quick
+    """``commander.dcm_feedback_momentum``: ξ + (L_y, −L_x) / (m h ω) while walking calmly; during a catch (and its quick
     steps) the plain ξ = c + ċ/ω; off: the plain ξ always."""
-    w, _, st, _ = _walker_in_single_support(push_velocity=(0.2, 0.0), dcm_feedback_momentum=True)
-    om = np.sqrt(9.81 / w.com_height)
+    w, _, st, _ = _walker_in_single_support(push_velocity=(0.2, 0.0), commander={"dcm_feedback_momentum": True})
+    om = np.sqrt(9.81 / w.plan.com_height)
     L = np.array([1.0, 8.0, 0.0])
     w.est.angular_momentum = lambda: L
     plain = st.com[:2] + st.com_velocity[:2] / om
-    corrected = plain + np.array([L[1], -L[0]]) / (w.kin.mass * w.com_height * om)
-    np.testing.assert_allclose(w._feedback_dcm(st, om), corrected)
-    w.quick_left = 2  # the quick steps after a catch
-    np.testing.assert_allclose(w._feedback_dcm(st, om), plain)
-    w.quick_left, w.recovering = 0, True
-    np.testing.assert_allclose(w._feedback_dcm(st, om), plain)
+    corrected = plain + np.array([L[1], -L[0]]) / (w.kin.mass * w.plan.com_height * om)
+    np.testing.assert_allclose(w.commander.feedback_dcm(st, om), corrected)
+    w.plan.quick_left = 2  # the quick steps after a catch
+    np.testing.assert_allclose(w.commander.feedback_dcm(st, om), plain)
+    w.plan.quick_left, w.catch.recovering = 0, True
+    np.testing.assert_allclose(w.commander.feedback_dcm(st, om), plain)
     off, _, st_off, _ = _walker_in_single_support(push_velocity=(0.2, 0.0))
     off.est.angular_momentum = lambda: L
-    np.testing.assert_allclose(off._feedback_dcm(st_off, om), plain)
+    np.testing.assert_allclose(off.commander.feedback_dcm(st_off, om), plain)
 
 
 @pytest.mark.parametrize("short", [None, 0.12])
 def test_the_quick_steps_after_a_catch_step_no_longer_than_recover_max_forward(short):
-    """``recover_max_forward``: the ``recover_steps`` steps re-planned after a catch advance the walking centre (half
+    """``catch.max_forward``: the ``catch.steps`` steps re-planned after a catch advance the walking centre (half
     the width beside the stance foot) at most that far; the steps after them (and every step, with None) up to
     ``limits.max_forward``."""
-    w, _, st, prop = _walker_in_single_support(push_velocity=(0.3, 0.0), recover_max_forward=short)
-    w._recover(prop, st, np.sqrt(9.81 / w.com_height))
+    w, _, st, prop = _walker_in_single_support(push_velocity=(0.3, 0.0), catch={"max_forward": short})
+    w.catch.recover(prop, st, np.sqrt(9.81 / w.plan.com_height))
     feet = {s: w.feet[s] for s in SIDES}
     feet[w.steps[0].side] = w.steps[0].end  # the catch step itself
     ahead = []
-    for step in w.steps[1:w.p.recover_steps + 3]:
+    for step in w.steps[1:w.p.catch.steps + 3]:
         stance, sgn, half = feet[other_side(step.side)], (1.0 if step.side == "left" else -1.0), w.p.limits.width / 2
         centre = stance[:2] + rot(stance[3]) @ np.array([0.0, sgn * half])
         new_centre = step.end[:2] - rot(step.end[3]) @ np.array([0.0, sgn * half])
         ahead.append(float((rot(step.end[3]).T @ (new_centre - centre))[0]))
         feet[step.side] = step.end
-    quick, later = ahead[:w.p.recover_steps], ahead[w.p.recover_steps:]
+    quick, later = ahead[:w.p.catch.steps], ahead[w.p.catch.steps:]
     longest = w.p.limits.max_forward
     assert max(quick) == pytest.approx(longest if short is None else short, abs=1e-6)
     assert max(later) == pytest.approx(longest, abs=1e-6)
 
 
 def test_the_walk_speeds_up_over_steps_by_max_lead_increase_after_a_spot_turn_not_from_standing():
-    """``max_lead_increase``: re-planned while walking with the feet side by side (as after a spot turn), each step
+    """``planner.max_lead_increase``: re-planned while walking with the feet side by side (as after a spot turn), each step
     leads its stance foot by at most the stance foot's lead plus the increase, up to ``limits.max_forward``; the
     first step from standing takes the full length."""
-    from aihgm.components.locomotion import WalkingController, WalkParams
+    from aihgm.components.locomotion import WalkParams
+    from aihgm.components.locomotion.planner import GaitPlanner
 
     lim = replace(WalkParams().limits, max_forward=0.45)
-    w, _, _, _ = _walker_in_single_support(max_lead_increase=0.1, limits=lim)
+    w, _, _, _ = _walker_in_single_support(planner={"max_lead_increase": 0.1}, limits=lim)
 
     def leads():
         feet = {s: w.feet[s] for s in SIDES}
         out = []
         for step in w.steps[:6]:
             feet[step.side] = step.end
-            out.append(WalkingController._lead(feet, step.side))
+            out.append(GaitPlanner.lead(feet, step.side))
         return out
 
     assert leads()[0] > 0.4  # from standing (the helper's plan): the full length
     for s, y in (("left", 0.13), ("right", -0.13)):  # the feet side by side, facing the target
         w.feet[s][:2], w.feet[s][3] = (0.0, y), 0.0
-    w.mode = "walk"
-    zmp_now = gait.sample(w.knots, np.array([w.time]))[0]
-    w._plan("left", w.time + 0.1, zmp_now, w.time)
+    w.plan.mode = "walk"
+    zmp_now = gait.sample(w.plan.knots, np.array([w.time]))[0]
+    w.plan.plan("left", w.time + 0.1, zmp_now, w.time)
     np.testing.assert_allclose(leads(), [0.1, 0.2, 0.3, 0.4, 0.45, 0.45], atol=1e-6)
 
 
 def test_carrying_a_load_known_or_not_the_steps_are_at_most_carry_max_forward():
-    """``carry_max_forward``: a walker carrying a load (a payload it models, or ``carrying`` one it does not) plans
+    """``carrying.max_forward``: a walker carrying a load (a payload it models, or ``carrying`` one it does not) plans
     with that step length limit; with empty hands, ``limits``."""
     from aihgm.components.locomotion import WalkingController, WalkParams
 
@@ -996,20 +1024,53 @@ def test_carrying_a_load_known_or_not_the_steps_are_at_most_carry_max_forward():
     known = WalkingController(tuple(JOINT_NAMES), p, payload_kg=5.0)
     unmodelled = WalkingController(tuple(JOINT_NAMES), p, carrying=True)
     free = WalkingController(tuple(JOINT_NAMES), p)
-    assert known.p.limits.max_forward == unmodelled.p.limits.max_forward == p.carry_max_forward
-    assert p.carry_max_forward < free.p.limits.max_forward == p.limits.max_forward
+    assert known.p.limits.max_forward == unmodelled.p.limits.max_forward == p.carrying.max_forward
+    assert p.carrying.max_forward < free.p.limits.max_forward == p.limits.max_forward
     assert unmodelled.kin.mass == free.kin.mass < known.kin.mass
 
 
 def test_the_blocked_swing_test_reads_the_force_less_what_the_planned_swing_acceleration_needs():
-    """``swing_block_inertia`` = m: a swing F/T reading exactly m a (a the sole's planned acceleration, in the sole's
+    """``swing.block_inertia`` = m: a swing F/T reading exactly m a (a the sole's planned acceleration, in the sole's
     yaw frame) reads as no push; with the option off the test reads the F/T's horizontal force as it is."""
-    w, step, _, _ = _walker_in_single_support(swing_block_inertia=4.0)
-    acc, pose = w._sole_acceleration(step, w.time)
+    w, step, _, _ = _walker_in_single_support(swing={"block_inertia": 4.0})
+    acc, pose = w.plan.sole_acceleration(step, w.time)
     assert np.hypot(*acc[:2]) > 1.0  # mid-swing: the sole accelerates
     inertial = np.array([*(rot(pose[3]).T @ (4.0 * acc[:2])), -20.0])
-    assert w._swing_push(step, inertial) == pytest.approx(0.0, abs=1e-9)
+    assert w.swing.swing_push(step, inertial) == pytest.approx(0.0, abs=1e-9)
     shove = inertial + np.array([300.0, 0.0, 0.0])
-    assert w._swing_push(step, shove) == pytest.approx(300.0, rel=1e-9)
+    assert w.swing.swing_push(step, shove) == pytest.approx(300.0, rel=1e-9)
     off, step_off, _, _ = _walker_in_single_support()
-    assert off._swing_push(step_off, shove) == pytest.approx(np.hypot(*shove[:2]))
+    assert off.swing.swing_push(step_off, shove) == pytest.approx(np.hypot(*shove[:2]))
+
+
+def test_walk_params_compose_frozen_groups_and_keep_the_former_names_that_other_code_reads():
+    """``WalkParams`` is made of frozen configs; ``swing_block_land_time`` and ``carry_max_forward`` still read as
+    before; the amputee's and the carrying gait are derived from the groups."""
+    from dataclasses import FrozenInstanceError
+
+    from aihgm.components.locomotion import WalkParams
+
+    p = WalkParams.fast_gait()
+    assert p.swing_block_land_time == p.swing.block_land_time == 0.3
+    assert p.carry_max_forward == p.carrying.max_forward == 0.35 and WalkParams().carry_max_forward is None
+    with pytest.raises(FrozenInstanceError):
+        p.catch.threshold = 0.1
+    amp = p.for_amputee()
+    assert amp.timing == p.amputee.timing and amp.limits.max_forward == p.amputee.max_forward
+    assert amp.catch.threshold == p.amputee.recover_threshold and amp.catch.share == 1.0
+    assert p.for_carrying().limits.max_forward == 0.35 and WalkParams().for_carrying() == WalkParams()
+
+
+def test_the_catch_policy_is_a_part_the_walker_can_be_given():
+    """A walker class naming another :class:`CatchPolicy` (here the interface's own, which never re-aims) plans and
+    steps with it: no catch is under way, and a landing keeps the planned lift."""
+    from aihgm.components.locomotion import WalkingController
+    from aihgm.components.locomotion.catch import CaptureStepCatch, CatchPolicy
+
+    class NoCatch(WalkingController):
+        catch_policy = CatchPolicy
+
+    w = NoCatch(tuple(JOINT_NAMES))
+    assert type(w.catch) is CatchPolicy and w.plan.catch is w.catch and w.commander.catch is w.catch
+    assert not w.catch.catching and w.recoveries == 0
+    assert isinstance(WalkingController(tuple(JOINT_NAMES)).catch, CaptureStepCatch)

@@ -291,6 +291,6 @@ class BaseEstimator:
 
 def make_estimator(kin: RobotKinematics, params) -> BaseEstimator:
     """The base-state estimator a walking policy with :class:`~.params.WalkParams` ``params`` is tuned for."""
-    fusion = VelocityFusion(params.imu_q, params.imu_gate) if params.imu_fusion else None
-    return BaseEstimator(kin, fusion=fusion, r_kin=params.imu_r, r_touchdown=params.imu_r_touchdown,
-                         touchdown_ticks=params.imu_touchdown_ticks, period=params.period)
+    fusion = VelocityFusion(params.estimator.q, params.estimator.gate) if params.estimator.fusion else None
+    return BaseEstimator(kin, fusion=fusion, r_kin=params.estimator.r, r_touchdown=params.estimator.r_touchdown,
+                         touchdown_ticks=params.estimator.touchdown_ticks, period=params.period)
