@@ -3,7 +3,7 @@
 All measured in the same run, on one thread, on the ``flat`` world: ``raw_mj_step`` steps MuJoCo with zero torques
 (the physics limit; the robot slumps), ``python_pd`` holds the stance with a bare NumPy PD on ``qpos`` (the
 anchor of DESIGN.md), ``stand_loop`` runs the full 500 Hz loop (sensing, joint-level belief, impedance reflex,
-actuator model, the episode's fall check).
+the episode's fall check: ``aihgm run stand`` through the robot's model, the one runner).
 """
 
 from __future__ import annotations
@@ -14,7 +14,6 @@ import mujoco
 import numpy as np
 
 from aihgm.body.valkyrie_table import NOMINAL_POSE
-from aihgm.levels.joint import JointLevel
 from aihgm.sim.simulator import Simulator
 from aihgm.worlds import build_world
 
@@ -41,14 +40,17 @@ def _pd_steps_per_second(steps: int) -> float:
 
 
 def _loop_steps_per_second(steps: int) -> float:
-    sim = Simulator(build_world("flat"))
-    level = JointLevel.for_simulator(sim)
-    q_set = np.array([NOMINAL_POSE[n] for n in sim.joints])
-    start = time.perf_counter()
-    for _ in range(steps):
-        sim.step(level.step(*sim.sense_joints(), q_set))
-        sim.pelvis_height(), sim.pelvis_tilt()  # the episode's fall check
-    return steps / (time.perf_counter() - start)
+    import tempfile
+
+    from aihgm.robot.runner import Runner
+    from aihgm.tasks.stand import Stand
+
+    with tempfile.TemporaryDirectory(prefix="aihgm-bench-") as out:
+        runner = Runner(Stand(), duration=steps * 0.002, out_dir=out)
+        start = time.perf_counter()
+        while runner.step():
+            pass
+        return runner.k / (time.perf_counter() - start)
 
 
 def run(quick: bool = False) -> dict:

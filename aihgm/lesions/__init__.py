@@ -14,11 +14,18 @@ never edited and the intact model is untouched (so the same seed reproduces the 
 - :func:`delay` -- a conduction delay (seconds) on a message;
 - :func:`replace` -- put any value in place of a part (a new component, e.g. random high-level commands).
 
+A lesion of a numeric part (a precision, a table, a message's gain or noise) changes only the model's
+*parameters* (:meth:`aihgm.model.HierarchicalModel.parameters`), which run as data: ``rollout(agent, obs, key,
+params=scale(model, path, v))`` reuses the agent's compiled step, and :func:`dose_sweep` (with
+:func:`stack_parameters`) ``vmap`` s a whole sweep of doses as one compiled function. A component, a delay or a
+replaced conditional is structure: a new agent compiles anew.
+
 Each returns the lesioned model; :class:`Lesion` records one (name, path, kind, value) so that a study can log
 and re-apply it. References: in-silico neuropsychology with generative models -- Parr, Rees & Friston (2018),
 "Computational neuropsychology and Bayesian inference", Front. Hum. Neurosci. 12:61.
 """
 
-from aihgm.lesions.lesions import KINDS, Lesion, apply, cut, delay, noise, replace, scale
+from aihgm.lesions.lesions import KINDS, Lesion, apply, cut, delay, dose_sweep, noise, replace, scale
+from aihgm.model.hierarchy import stack_parameters
 
-__all__ = ["KINDS", "Lesion", "apply", "cut", "delay", "noise", "replace", "scale"]
+__all__ = ["KINDS", "Lesion", "apply", "cut", "delay", "dose_sweep", "noise", "replace", "scale", "stack_parameters"]

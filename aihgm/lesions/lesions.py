@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Iterable
+from functools import partial
 from typing import Any
 
 import jax
@@ -153,3 +154,34 @@ def apply(model, lesions: Iterable[Lesion]):
     for lesion in lesions:
         model = lesion(model)
     return model
+
+
+def dose_sweep(model, path: str, values, observations, key: jax.Array | None = None, lesion=None, options=None):
+    """Records of one rollout per dose, ``jax.vmap``-ed as one compiled function: ``{level: {...: (D, T, ...)}}``.
+
+    Dose ``d`` is ``lesion(model, path, values[d])`` (default :func:`scale`; e.g. ``noise`` with a fixed key via a
+    lambda). Every dose must change only the model's numeric parameters (precisions, tables, preferences, message
+    gains and noise; see :meth:`aihgm.model.HierarchicalModel.parameters`) -- checked. The pattern, spelled out::
+
+        agent = HierarchicalAgent(model)
+        batch = stack_parameters([agent.parameters(scale(model, path, v)) for v in values])
+        records = jax.vmap(lambda p: rollout(agent, observations, key, params=p)[1])(batch)
+
+    One-by-one ``rollout(agent, observations, key, params=scale(model, path, v))`` agrees to float32 rounding.
+    """
+    from aihgm.messages.hierarchy import _as_agent
+    from aihgm.model.hierarchy import stack_parameters
+
+    lesion = scale if lesion is None else lesion
+    agent = _as_agent(model, options)
+    batch = stack_parameters([agent.parameters(lesion(model, path, v)) for v in values])
+    key = jax.random.PRNGKey(0) if key is None else key
+    return _sweep(agent, key, observations, batch)
+
+
+@partial(jax.jit, static_argnums=0)
+def _sweep(agent, key, observations, batch):
+    """Compiled once per agent (and shapes of the batch): the vmap of the rollout over the parameters."""
+    from aihgm.messages.hierarchy import rollout
+
+    return jax.vmap(lambda p: rollout(agent, observations, key, params=p)[1])(batch)

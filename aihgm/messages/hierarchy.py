@@ -46,6 +46,7 @@ Friston et al. (2008), "DEM: a variational treatment of dynamic systems" (the xn
 
 from __future__ import annotations
 
+import dataclasses
 import weakref
 from collections.abc import Mapping
 from functools import partial
@@ -53,12 +54,13 @@ from typing import Any
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from aihgm.messages._level_common import FLOAT, LevelOptions, as_probs, conditional_mean, like
 from aihgm.messages._tensor import contract, log_stable
 from aihgm.messages.level_categorical import CategoricalLevel
 from aihgm.messages.level_gaussian import GaussianLevel
-from aihgm.model.conditionals import Table
+from aihgm.model.conditionals import Table, concrete
 from aihgm.model.factors import Categorical
 from aihgm.model.hierarchy import HierarchicalModel
 
@@ -72,17 +74,40 @@ def _level_inference(model, i, options):
     return GaussianLevel(model, i, options)
 
 
+def _is(x, value) -> bool:
+    """``x`` is a concrete scalar equal to ``value`` (a static model's shortcut; a traced parameter never is)."""
+    c = concrete(x)
+    return c is not None and c.shape == () and float(c) == value
+
+
 def _message_noise(link, value, t, salt, categorical):
-    """Add the link's noise (to the log probabilities of a categorical message), keyed by its seed and the tick."""
-    if float(link.noise) > 0.0:
-        k = jax.random.fold_in(jax.random.fold_in(jax.random.PRNGKey(int(link.noise_seed)), t), salt)
-        eps = float(link.noise) * jax.random.normal(k, value.shape, FLOAT)
-        value = jax.nn.softmax(log_stable(value) + eps) if categorical else value + eps
-    return value
+    """Add the link's noise (to the log probabilities of a categorical message), keyed by its seed and the tick.
+
+    Traceable in ``noise`` and ``noise_seed``: the noisy message is selected where ``noise > 0`` (``jnp.where``
+    returns the message itself, bit for bit, at noise 0); a static noise of exactly 0 skips the draw."""
+    if _is(link.noise, 0.0):
+        return value
+    k = jax.random.fold_in(jax.random.fold_in(jax.random.PRNGKey(link.noise_seed), t), salt)
+    std = jnp.asarray(link.noise, FLOAT)
+    eps = std * jax.random.normal(k, value.shape, FLOAT)
+    noisy = jax.nn.softmax(log_stable(value) + eps) if categorical else value + eps
+    return jnp.where(std > 0.0, noisy, value)
 
 
 class HierarchicalAgent:
     """Message passing on a hierarchical model: ``init(key) -> state``, ``step(state, obs) -> (state, record)``.
+
+    **Static and data.** The agent's model fixes the *structure* (levels, shapes, periods, parents, components,
+    maps, schemes): ``jit`` specialises on it. Its numeric parameters (:meth:`HierarchicalModel.parameters
+    <aihgm.model.HierarchicalModel.parameters>`: precisions, tables, preferences, message gains and noise) may be
+    passed as *data*: ``init(key, params)``, ``step(state, obs, params)``, ``rollout(agent, obs, key, params=...)``
+    -- one compile serves the intact model and every lesion of those numbers (``params=None`` uses the model's own
+    values as constants, as before); ``jax.vmap`` over a stacked batch of them sweeps doses (see
+    :func:`aihgm.lesions.dose_sweep`). With data parameters every branch on a gain or a noise level is arithmetic:
+    a categorical descending message is tempered where ``gain != 1`` (``jnp.where``: bit for bit at 1), a
+    continuous one multiplied by its gain, an ascending message's precision multiplied by it (gain 0: no
+    evidence), noise selected where ``noise > 0``. Every ascending link with a ``prediction`` enters its level's
+    inversion, a cut one (gain 0) with zero weight.
 
     Args:
         model: the :class:`~aihgm.model.HierarchicalModel` to invert (lesion it first with :mod:`aihgm.lesions`).
@@ -126,11 +151,11 @@ class HierarchicalAgent:
         belief = inf.initial_belief()
         return {"belief": belief, "prior": belief, "act_env": act_env, "obs": obs, "context": ctx}
 
-    def init(self, key: jax.Array) -> dict:
+    def init(self, key: jax.Array, params: Mapping[str, Any] | None = None) -> dict:
         """The initial state: tick 0, a key, and per level placeholder beliefs and an empty record."""
         levels = tuple(self._dummy_level_state(i) for i in range(len(self.levels)))
         state = {"t": jnp.zeros((), jnp.int32), "key": key, "levels": levels, "records": None}
-        shapes = jax.eval_shape(lambda s: self._tick(s, self._dummy_obs(), first=True)[0]["records"], state)
+        shapes = jax.eval_shape(lambda s, p: self._tick(s, self._dummy_obs(), True, p)[0]["records"], state, params)
         state["records"] = jax.tree.map(lambda s: jnp.zeros(s.shape, s.dtype), shapes)
         return state
 
@@ -142,11 +167,36 @@ class HierarchicalAgent:
         return out
 
     # -- one fast tick -------------------------------------------------------------------------------------------
-    def step(self, state: dict, observations: Mapping[str, Mapping[str, Any]]) -> tuple[dict, dict]:
-        """One tick of the fastest level; returns the new state and ``{level: record}`` (see module docstring)."""
-        return self._tick(state, observations, first=None)
+    def step(self, state: dict, observations: Mapping[str, Mapping[str, Any]],
+             params: Mapping[str, Any] | None = None) -> tuple[dict, dict]:
+        """One tick of the fastest level; returns the new state and ``{level: record}`` (see module docstring).
 
-    def _tick(self, state, observations, first=None):
+        ``params``: numeric parameters as data (a subset of ``model.parameters()``), or ``None`` for the model's."""
+        return self._tick(state, observations, None, params)
+
+    def parameters(self, model: HierarchicalModel | None = None) -> dict:
+        """``model.parameters()`` (default: this agent's model), after checking that ``model`` -- e.g. a lesion of
+        a precision, a gain or a noise level of this agent's model -- has this agent's structure."""
+        if model is None or model is self.model:
+            return self.model.parameters()
+        where = _structure_difference(self.model, model)
+        if where is not None:
+            raise ValueError(f"the model differs from this agent's in its structure at {where!r}, which is static: "
+                             "build a HierarchicalAgent for it")
+        return model.parameters()
+
+    def with_parameters(self, params: Mapping[str, Any]) -> "HierarchicalAgent":
+        """This agent on ``model.with_parameters(params)`` (values may be tracers); no new jit, no checks."""
+        agent = object.__new__(HierarchicalAgent)
+        agent.__dict__.update(self.__dict__)
+        agent.model = self.model.with_parameters(params)
+        agent.levels = tuple(_level_inference(agent.model, i, self.options[n])
+                             for i, n in enumerate(agent.model.level_names))
+        return agent
+
+    def _tick(self, state, observations, first=None, params=None):
+        if params is not None:
+            return self.with_parameters(params)._tick(state, observations, first)
         model = self.model
         N = len(self.levels)
         t = state["t"]
@@ -245,12 +295,12 @@ class HierarchicalAgent:
             v = ctx[name]
             if isinstance(spec, Categorical):
                 v = as_probs(v, spec.n)
-                g = float(link.gain)
-                if g != 1.0:
-                    v = jax.nn.softmax(g * log_stable(v))
+                if not _is(link.gain, 1.0):  # tempered: q^g / Z (uniform at g = 0); exactly q where g == 1
+                    g = jnp.asarray(link.gain, FLOAT)
+                    v = jnp.where(g == 1.0, v, jax.nn.softmax(g * log_stable(v)))
                 v = _message_noise(link, v, t, j, True)
             else:
-                v = float(link.gain) * jnp.asarray(v, FLOAT) if float(link.gain) != 1.0 else jnp.asarray(v, FLOAT)
+                v = jnp.asarray(v, FLOAT) if _is(link.gain, 1.0) else jnp.asarray(link.gain, FLOAT) * jnp.asarray(v, FLOAT)
                 v = _message_noise(link, v, t, j, False)
             out[name] = v
         return out
@@ -312,23 +362,67 @@ def _as_agent(model_or_agent, options=None):
 
 
 @partial(jax.jit, static_argnums=0)
-def _rollout(agent, key, observations):
-    state = agent.init(key)
-    return jax.lax.scan(agent.step, state, observations)
+def _rollout(agent, key, observations, params=None):
+    state = agent.init(key, params)
+    return jax.lax.scan(lambda s, o: agent.step(s, o, params), state, observations)
 
 
 def rollout(model_or_agent, observations: Mapping[str, Mapping[str, jax.Array]], key: jax.Array | None = None,
-            options: Mapping[str, LevelOptions] | None = None) -> tuple[dict, dict]:
+            options: Mapping[str, LevelOptions] | None = None,
+            params: Mapping[str, Any] | HierarchicalModel | None = None) -> tuple[dict, dict]:
     """Run the agent over a trajectory on the fast clock with ``jax.lax.scan``.
 
     ``observations``: ``{level: {modality: (T, ...)}}`` for every modality with a likelihood (slow levels' own
     observations are also given on the fast clock; only their ticks are read). Returns ``(final_state, records)``
     with every record stacked over the T fast ticks. Jit-compiled per agent; for a batch,
     ``jax.vmap(lambda o, k: rollout(agent, o, k)[1])(observations, keys)``.
+
+    ``params``: the numeric parameters as data -- a dict from ``model.parameters()`` (any subset; values may be
+    traced) or a model of the same structure (a lesion of a precision, gain or noise level, checked) -- compiled
+    once per agent for all their values: ``rollout(agent, obs, key, params=scale(model, path, 0.1))``; a dose
+    sweep is ``jax.vmap(lambda p: rollout(agent, obs, key, params=p)[1])(stack_parameters(models))``.
     """
     agent = _as_agent(model_or_agent, options)
     key = jax.random.PRNGKey(0) if key is None else key
-    return _rollout(agent, key, observations)
+    if isinstance(params, HierarchicalModel):
+        params = agent.parameters(params)
+    return _rollout(agent, key, observations, params)
+
+
+_NUMERIC_FIELDS = ("precision", "probs", "gain", "noise", "noise_seed")
+
+
+def _same(x, y) -> bool:
+    if x is y:
+        return True
+    if type(x) is not type(y):
+        return False
+    if dataclasses.is_dataclass(x):
+        return all(_same(getattr(x, f.name), getattr(y, f.name)) for f in dataclasses.fields(x)
+                   if f.name not in _NUMERIC_FIELDS)
+    if isinstance(x, Mapping):
+        return x.keys() == y.keys() and all(_same(x[k], y[k]) for k in x)
+    if isinstance(x, (tuple, list)):
+        return len(x) == len(y) and all(_same(a, b) for a, b in zip(x, y))
+    if isinstance(x, (np.ndarray, jax.Array, float, int, np.generic)):
+        a, b = concrete(x), concrete(y)
+        return a is not None and b is not None and a.shape == b.shape and bool(np.array_equal(a, b))
+    return x == y
+
+
+def _structure_difference(a: HierarchicalModel, b: HierarchicalModel) -> str | None:
+    """The first path at which two models differ in anything but :meth:`HierarchicalModel.parameters` (or None)."""
+    pa, pb = a.parts(), b.parts()
+    if pa.keys() != pb.keys():
+        return sorted(set(pa) ^ set(pb))[0]
+    qa, qb = a.parameters(), b.parameters()
+    for path in pa:
+        if path in qa:
+            if qa[path].shape != qb[path].shape:
+                return path
+        elif not _same(pa[path], pb[path]):
+            return path
+    return None
 
 
 def on_own_clock(records: Mapping[str, Any], model: HierarchicalModel) -> dict:
@@ -343,20 +437,23 @@ class OnlineAgent:
     """A stateful wrapper for a simulator loop: ``agent = OnlineAgent(model); record = agent.step(obs)``.
 
     Holds the state of a :class:`HierarchicalAgent` and calls its jitted ``step``; ``records`` keeps every
-    record returned (as host arrays when ``keep=True``).
+    record returned (as host arrays when ``keep=True``). ``params`` (data, see :class:`HierarchicalAgent`): one
+    compile of ``step`` serves every value of them.
     """
 
-    def __init__(self, model_or_agent, key: jax.Array | None = None, options=None, keep: bool = False):
+    def __init__(self, model_or_agent, key: jax.Array | None = None, options=None, keep: bool = False,
+                 params: Mapping[str, Any] | HierarchicalModel | None = None):
         self.agent = _as_agent(model_or_agent, options)
         self.keep = keep
+        self.params = self.agent.parameters(params) if isinstance(params, HierarchicalModel) else params
         self.reset(jax.random.PRNGKey(0) if key is None else key)
 
     def reset(self, key: jax.Array) -> None:
-        self.state = self.agent.init(key)
+        self.state = self.agent.init(key, self.params)
         self.records: list = []
 
     def step(self, observations) -> dict:
-        self.state, record = self.agent._jit_step(self.state, observations)
+        self.state, record = self.agent._jit_step(self.state, observations, self.params)
         if self.keep:
             self.records.append(jax.device_get(record))
         return record

@@ -67,7 +67,8 @@ class CategoricalLevel:
             self.own.append(m)
         self.A = [jnp.asarray(lv.likelihoods[m].probs, FLOAT) for m in self.own]
         self.A_deps = [tuple(self.order.index(d) for d in lv.likelihoods[m].dependencies) for m in self.own]
-        self.ascending = [k for k in model.ascending_into(lv.name) if k.prediction is not None and float(k.gain) != 0.0]
+        # every link with a prediction is evidence, its log-likelihood times its gain (data: 0 when cut)
+        self.ascending = [k for k in model.ascending_into(lv.name) if k.prediction is not None]
         self._setup_planner()
 
     # -- prior ---------------------------------------------------------------------------------------------------
@@ -109,7 +110,7 @@ class CategoricalLevel:
                     return cond.distribution({p: idx[j] for j, p in enumerate(cond.parents)}).log_prob(o)
 
                 ll = jax.vmap(one)(grid).reshape(shape).astype(FLOAT)
-            out.append((float(link.gain) * ll, deps))
+            out.append((jnp.asarray(link.gain, FLOAT) * ll, deps))
         return out
 
     def posterior(self, prior, own_obs, asc_obs=None):
@@ -169,7 +170,7 @@ class CategoricalLevel:
                     weights = _outer([prior[p] for p in cond.parents]).reshape(-1)
                     e = o - weights @ means
                     errors[m] = e
-                    weighted[m] = float(link.gain) * precision_matrix(cond.precision, e.shape[0]) @ e
+                    weighted[m] = jnp.asarray(link.gain, FLOAT) * precision_matrix(cond.precision, e.shape[0]) @ e
         accuracy = sum(acc.values()) if acc else jnp.zeros((), FLOAT)
         return {
             "free_energy": complexity - accuracy, "complexity": complexity, "accuracy": accuracy,

@@ -32,11 +32,20 @@ from aihgm.messages import gaussian as _gauss
 from aihgm.messages._level_common import (
     FLOAT, LevelOptions, as_probs, block_diag, conditional_mean, covariance_matrix, parent_inputs, precision_matrix,
 )
-from aihgm.model.conditionals import LinearGaussian, Table
+from aihgm.model.conditionals import LinearGaussian, Table, concrete
 from aihgm.model.errors import ModelSpecificationError
 from aihgm.model.factors import Categorical, Continuous
 
 _LOG2PI = float(np.log(2.0 * np.pi))
+
+
+def _is_one(x) -> bool:
+    c = concrete(x)
+    return c is not None and c.shape == () and float(c) == 1.0
+
+
+def _scaled(fn, s):
+    return fn if s is None else (lambda z: s * fn(z))
 
 
 class GaussianLevel:
@@ -63,7 +72,8 @@ class GaussianLevel:
                 if getattr(cond, "precision", None) is None:
                     raise ModelSpecificationError(f"level '{lv.name}', {role} of '{f}': needs a Gaussian with a precision")
         self.own = list(lv.likelihoods)
-        self.ascending = [k for k in model.ascending_into(lv.name) if k.prediction is not None and float(k.gain) != 0.0]
+        # every link with a prediction is evidence, weighted by its gain (data: a cut one, gain 0, weighs nothing)
+        self.ascending = [k for k in model.ascending_into(lv.name) if k.prediction is not None]
         linear = all(isinstance(lv.likelihoods[m], LinearGaussian) for m in self.own) and all(
             isinstance(k.prediction, LinearGaussian) for k in self.ascending)
         self.method = options.inference or ("kalman" if linear else "laplace")
@@ -113,18 +123,24 @@ class GaussianLevel:
 
     # -- evidence ------------------------------------------------------------------------------------------------
     def _modalities(self, own_obs, asc_obs, context):
-        """(name, g, y, Pi) for every modality that informs the states this tick."""
+        """(name, g, y, Pi, gain) for every modality that informs the states this tick; ``Pi`` is the declared
+        precision, ``gain`` ``None`` for the level's own modalities and the link's gain for ascending evidence,
+        whose precision is ``gain * Pi``."""
         out = []
         lv = self.level
         for m in self.own:
             cond = lv.likelihoods[m]
-            out.append((m, cond, jnp.asarray(own_obs[m], FLOAT), precision_matrix(cond.precision, self.specs[m].dim)))
+            out.append((m, cond, jnp.asarray(own_obs[m], FLOAT), precision_matrix(cond.precision, self.specs[m].dim), None))
         if asc_obs is not None:
             for link in self.ascending:
                 cond = link.prediction
-                Pi = float(link.gain) * precision_matrix(cond.precision, self.specs[link.modality].dim)
-                out.append((link.modality, cond, jnp.asarray(asc_obs[link.modality], FLOAT), Pi))
+                Pi = precision_matrix(cond.precision, self.specs[link.modality].dim)
+                out.append((link.modality, cond, jnp.asarray(asc_obs[link.modality], FLOAT), Pi, link.gain))
         return out
+
+    @staticmethod
+    def _weighted(Pi, gain):
+        return Pi if gain is None else jnp.asarray(gain, FLOAT) * Pi
 
     def _g(self, cond, context):
         return lambda z: conditional_mean(cond, parent_inputs(cond, self._env(z, context), self.specs))
@@ -133,16 +149,23 @@ class GaussianLevel:
         mods = self._modalities(own_obs, asc_obs, context or {})
         if not mods:
             return dict(prior)
-        gs = [self._g(c, context or {}) for _, c, _, _ in mods]
-        g = lambda z: jnp.concatenate([gi(z) for gi in gs])  # noqa: E731
-        y = jnp.concatenate([yi for _, _, yi, _ in mods])
-        Pi = block_diag([P for *_, P in mods])
         m0, P0 = prior["mean"], prior["cov"]
         if self.method == "kalman":
+            # evidence of precision gain * Pi as the rows sqrt(gain) (y, g) of precision Pi: the same update, and
+            # no information (zero rows, zero innovation) at gain 0, where (gain * Pi)^{-1} does not exist
+            scales = [None if gain is None or _is_one(gain) else jnp.sqrt(jnp.asarray(gain, FLOAT))
+                      for *_, gain in mods]
+            gs = [_scaled(self._g(c, context or {}), s) for (_, c, _, _, _), s in zip(mods, scales)]
+            g = lambda z: jnp.concatenate([gi(z) for gi in gs])  # noqa: E731
+            y = jnp.concatenate([yi if s is None else s * yi for (_, _, yi, _, _), s in zip(mods, scales)])
             H = jax.jacfwd(g)(m0)
-            R = block_diag([jnp.linalg.inv(P) if P.ndim == 2 else P for *_, P in mods])
+            R = block_diag([jnp.linalg.inv(P) if P.ndim == 2 else P for _, _, _, P, _ in mods])
             mean, cov, _, _ = _gauss.kalman_update(m0, P0, H, R, g(m0) - H @ m0, y)
         else:
+            gs = [self._g(c, context or {}) for _, c, _, _, _ in mods]
+            g = lambda z: jnp.concatenate([gi(z) for gi in gs])  # noqa: E731
+            y = jnp.concatenate([yi for _, _, yi, _, _ in mods])
+            Pi = block_diag([self._weighted(P, gain) for *_, P, gain in mods])
             res = _gauss.laplace_update(g, y, m0, jnp.linalg.inv(P0), Pi, num_iter=self.options.num_iter)
             mean, cov = res.mean, jnp.linalg.inv(res.precision)
         return {"mean": mean.astype(FLOAT), "cov": (0.5 * (cov + cov.T)).astype(FLOAT)}
@@ -157,12 +180,15 @@ class GaussianLevel:
         complexity = 0.5 * (jnp.trace(P0_inv @ S) + diff @ P0_inv @ diff - d
                             + jnp.linalg.slogdet(P0)[1] - jnp.linalg.slogdet(S)[1])
         acc, errors, weighted = {}, {}, {}
-        for m, cond, y, Pi in self._modalities(own_obs, asc_obs, context):
+        for m, cond, y, Pi, gain in self._modalities(own_obs, asc_obs, context):
+            Pi = self._weighted(Pi, gain)
             g = self._g(cond, context)
             e_post = y - g(mu)
             H = jax.jacfwd(g)(mu)
             acc[m] = (-0.5 * (e_post @ Pi @ e_post + jnp.trace(Pi @ H @ S @ H.T))
                       + 0.5 * jnp.linalg.slogdet(Pi)[1] - 0.5 * y.shape[0] * _LOG2PI)
+            if gain is not None and not _is_one(gain):  # a cut message (gain 0) adds no accuracy (not -inf)
+                acc[m] = jnp.where(jnp.asarray(gain, FLOAT) > 0.0, acc[m], 0.0)
             e = y - g(m0)
             errors[m], weighted[m] = e, Pi @ e
         wx = P0_inv @ diff

@@ -14,7 +14,7 @@ from aihgm.model.density import contexts, log_joint
 from aihgm.model.diagram import draw, to_dot, to_mermaid
 from aihgm.model.errors import ModelSpecificationError
 from aihgm.model.factors import Categorical, Continuous
-from aihgm.model.hierarchy import HierarchicalModel
+from aihgm.model.hierarchy import HierarchicalModel, model_parameters, stack_parameters
 from aihgm.model.level import Level
 from aihgm.model.likelihoods import CategoricalLikelihood, LinearGaussianLikelihood
 from aihgm.model.links import Ascending, Descending
@@ -30,5 +30,6 @@ __all__ = [
     "CategoricalTransition", "ComponentPolicy", "Conditional", "Continuous", "Descending", "FromCallable",
     "Gaussian", "GaussianPrior", "HierarchicalModel", "Level", "LinearGaussian", "LinearGaussianLikelihood",
     "LinearGaussianTransition", "ModelSpecificationError", "Table", "contexts", "draw", "log_joint",
-    "numpyro_model", "sample", "site_name", "stack_sites", "summary", "to_dot", "to_mermaid",
+    "model_parameters", "numpyro_model", "sample", "site_name", "stack_parameters", "stack_sites", "summary", "to_dot",
+    "to_mermaid",
 ]

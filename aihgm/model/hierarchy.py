@@ -24,6 +24,10 @@ Every precision, table, component and message is a *named part* addressable by a
     "<link>/gain"  "<link>/noise"  "<link>/delay"  "<lower>-><upper>/prediction[/precision]"   (the message)
 
 :meth:`HierarchicalModel.replace` returns a new model with one part changed: the basis of lesions.
+:meth:`HierarchicalModel.parameters` splits off the numeric parts (precisions, tables, preferences, message gains
+and noise) as a pytree ``{path: array}`` -- *data* under ``jit`` and ``vmap`` -- from the *structure* (levels,
+shapes, periods, parents, components, maps, delays), which stays static; :meth:`HierarchicalModel.with_parameters`
+puts them back (their values may be tracers), so one compiled function serves every lesion of a precision.
 """
 
 from __future__ import annotations
@@ -34,6 +38,7 @@ from collections.abc import Iterator, Mapping, Sequence
 from typing import Any, Callable
 
 import jax
+import jax.numpy as jnp
 import numpy as np
 
 from aihgm.model.conditionals import Conditional, LinearGaussian, Table, _spec_struct, concrete
@@ -42,6 +47,8 @@ from aihgm.model.factors import Categorical, Continuous
 from aihgm.model.level import Level
 from aihgm.model.links import Ascending, Descending
 from aihgm.model.policies import ComponentPolicy
+
+FLOAT = jnp.float32
 
 _ROLES = {
     "transitions": ("transition", "state factor"),
@@ -260,12 +267,14 @@ class HierarchicalModel:
         return dataclasses.replace(link, conditional=cond, prediction=pred)
 
     # -- named parts -----------------------------------------------------------------------------------------
-    def _part_entries(self) -> Iterator[tuple[str, Callable[[], Any], Callable[[Any], "HierarchicalModel"]]]:
+    def _part_entries(self) -> Iterator[tuple[str, Callable[[], Any], Callable[[list, list, Any], None], bool]]:
+        """(path, get, put, numeric) per named part; ``put(levels, links, value)`` edits the two lists in place
+        (reading their current entries, so puts compose), ``numeric`` marks the parameters of
+        :meth:`parameters`."""
         for i, lv in enumerate(self.levels):
             L = lv.name
 
-            def set_level(value, i=i, field=None, key=None, attr=None):
-                levels = list(self.levels)
+            def put_level(levels, links, value, i=i, field=None, key=None, attr=None):
                 level = levels[i]
                 if attr is None and key is None:
                     level = dataclasses.replace(level, **{field: value})
@@ -274,67 +283,70 @@ class HierarchicalModel:
                     mapping[key] = value if attr is None else dataclasses.replace(mapping[key], **{attr: value})
                     level = dataclasses.replace(level, **{field: mapping})
                 levels[i] = level
-                return HierarchicalModel(levels, self.links)
 
-            yield f"{L}/period", (lambda lv=lv: lv.period), (lambda v, s=set_level: s(v, field="period"))
+            yield f"{L}/period", (lambda lv=lv: lv.period), (lambda *a, p=put_level: p(*a, field="period")), False
             for role, (word, _) in _ROLES.items():
                 for var, cond in getattr(lv, role).items():
                     base = f"{L}/{word}/{var}"
-                    yield base, (lambda c=cond: c), (lambda v, s=set_level, r=role, k=var: s(v, field=r, key=k))
+                    yield (base, (lambda c=cond: c),
+                           (lambda *a, p=put_level, r=role, k=var: p(*a, field=r, key=k)), False)
                     getp = lambda a, c=cond: getattr(c, a)  # noqa: E731
-                    setp = lambda v, a, s=set_level, r=role, k=var: s(v, field=r, key=k, attr=a)  # noqa: E731
+                    putp = lambda ls, ks, v, a, p=put_level, r=role, k=var: p(ls, ks, v, field=r, key=k, attr=a)  # noqa: E731
                     if getattr(cond, "precision", None) is not None:
                         path = f"{base}/precision" if word == "initial" else f"{L}/precision/{var}"
-                        yield path, (lambda g=getp: g("precision")), (lambda v, s=setp: s(v, "precision"))
+                        yield path, (lambda g=getp: g("precision")), (lambda *a, p=putp: p(*a, "precision")), True
                     if isinstance(cond, Table):
                         letter = {"likelihoods": "A", "transitions": "B", "initial_states": "D"}.get(role)
                         path = f"{L}/{letter}/{var}" if letter else f"{base}/probs"
-                        yield path, (lambda g=getp: g("probs")), (lambda v, s=setp: s(v, "probs"))
+                        yield path, (lambda g=getp: g("probs")), (lambda *a, p=putp: p(*a, "probs")), True
                     if isinstance(cond, ComponentPolicy):
                         yield (f"{L}/component/{var}", (lambda g=getp: g("component")),
-                               (lambda v, s=setp: s(v, "component")))
+                               (lambda *a, p=putp: p(*a, "component")), False)
             for m, c in lv.preferences.items():
-                yield f"{L}/C/{m}", (lambda c=c: c), (lambda v, s=set_level, k=m: s(v, field="preferences", key=k))
+                yield (f"{L}/C/{m}", (lambda c=c: c),
+                       (lambda *a, p=put_level, k=m: p(*a, field="preferences", key=k)), True)
         for j, link in enumerate(self.links):
 
-            def set_link(value, j=j, attr=None):
-                links = list(self.links)
+            def put_link(levels, links, value, j=j, attr=None):
                 if attr is None:
                     links[j] = value
                 else:
                     links[j] = dataclasses.replace(
-                        links[j], conditional=dataclasses.replace(links[j].conditional, **{attr: value})
-                    )
-                return HierarchicalModel(self.levels, links)
+                        links[j], conditional=dataclasses.replace(links[j].conditional, **{attr: value}))
 
-            def set_field(value, j=j, field=None, attr=None):
-                links = list(self.links)
+            def put_field(levels, links, value, j=j, field=None, attr=None):
                 if attr is None:
                     links[j] = dataclasses.replace(links[j], **{field: value})
                 else:
                     inner = dataclasses.replace(getattr(links[j], field), **{attr: value})
                     links[j] = dataclasses.replace(links[j], **{field: inner})
-                return HierarchicalModel(self.levels, links)
 
-            yield link.name, (lambda k=link: k), set_link
+            yield link.name, (lambda k=link: k), put_link, False
             if isinstance(link, Ascending) and link.precision is not None:
-                yield f"{link.name}/precision", (lambda k=link: k.precision), (lambda v, s=set_link: s(v, "precision"))
+                yield (f"{link.name}/precision", (lambda k=link: k.precision),
+                       (lambda *a, p=put_link: p(*a, attr="precision")), True)
             for field in ("gain", "noise", "delay"):
                 yield (f"{link.name}/{field}", (lambda k=link, f=field: getattr(k, f)),
-                       (lambda v, s=set_field, f=field: s(v, field=f)))
+                       (lambda *a, p=put_field, f=field: p(*a, field=f)), field != "delay")
             if isinstance(link, Ascending) and link.prediction is not None:
                 yield (f"{link.name}/prediction", (lambda k=link: k.prediction),
-                       (lambda v, s=set_field: s(v, field="prediction")))
+                       (lambda *a, p=put_field: p(*a, field="prediction")), False)
                 if getattr(link.prediction, "precision", None) is not None:
                     yield (f"{link.name}/prediction/precision", (lambda k=link: k.prediction.precision),
-                           (lambda v, s=set_field: s(v, field="prediction", attr="precision")))
+                           (lambda *a, p=put_field: p(*a, field="prediction", attr="precision")), True)
+
+    def _rebuilt(self, puts) -> "HierarchicalModel":
+        levels, links = list(self.levels), list(self.links)
+        for put, value in puts:
+            put(levels, links, value)
+        return HierarchicalModel(levels, links)
 
     def parts(self) -> dict[str, Any]:
         """Every named part of the model, by path."""
-        return {path: get() for path, get, _ in self._part_entries()}
+        return {path: get() for path, get, _, _ in self._part_entries()}
 
     def get(self, path: str) -> Any:
-        for p, get, _ in self._part_entries():
+        for p, get, _, _ in self._part_entries():
             if p == path:
                 return get()
         raise KeyError(f"no part {path!r}; see model.parts() for the paths")
@@ -346,10 +358,44 @@ class HierarchicalModel:
             for p, v in path.items():
                 model = model.replace(p, v)
             return model
-        for p, _, setter in self._part_entries():
+        for p, _, put, _ in self._part_entries():
             if p == path:
-                return setter(value)
+                return self._rebuilt([(put, value)])
         raise KeyError(f"no part {path!r}; see model.parts() for the paths")
+
+    # -- parameters: the numeric parts as data -----------------------------------------------------------------
+    def parameters(self) -> dict[str, jax.Array]:
+        """The numeric parts as a pytree: ``{path: array}``, float32 (``"<link>/noise_seed"``: int32).
+
+        The paths are those of :meth:`parts` whose value is a number lesions change: every precision
+        (``"<level>/precision/<var>"``, ``"<level>/initial/<var>/precision"``, ``"<link>/precision"``,
+        ``"<link>/prediction/precision"``), every table (``"<level>/A|B|D/<var>"``, ``"<level>/policy/<a>/probs"``),
+        the preferences ``"<level>/C/<m>"`` and each link's message ``"<link>/gain"`` and ``"<link>/noise"``,
+        plus ``"<link>/noise_seed"`` (the seed of its noise, which :func:`aihgm.lesions.noise` draws; not a part).
+        Everything else is *structure*, static under ``jit``: levels, factors and their shapes, periods, parents,
+        the weights and offsets of linear-Gaussian conditionals, mean functions, components, descending maps, and
+        each link's ``delay`` (a conduction delay is a line of ticks -- a shape).
+        :meth:`with_parameters` puts them back; ``jax.vmap`` over a stacked batch of them sweeps a dose.
+        """
+        out = {p: jnp.asarray(get(), FLOAT) for p, get, _, numeric in self._part_entries() if numeric}
+        for link in self.links:
+            out[f"{link.name}/noise_seed"] = jnp.asarray(link.noise_seed, jnp.int32)
+        return out
+
+    def with_parameters(self, params: Mapping[str, Any]) -> "HierarchicalModel":
+        """This model with the numeric parts in ``params`` (any subset of :meth:`parameters`; values may be JAX
+        tracers) put in place of its own, its structure unchanged; validated once (values only when concrete)."""
+        puts = {p: put for p, _, put, numeric in self._part_entries() if numeric}
+        seeds = {f"{k.name}/noise_seed": j for j, k in enumerate(self.links)}
+        todo = []
+        for p, v in params.items():
+            if p in puts:
+                todo.append((puts[p], v))
+            elif p in seeds:
+                todo.append((lambda ls, ks, v, j=seeds[p]: ks.__setitem__(j, dataclasses.replace(ks[j], noise_seed=v)), v))
+            else:
+                raise KeyError(f"no parameter {p!r}; see model.parameters() for the paths")
+        return self._rebuilt(todo)
 
     def parameter_count(self, name: str | None = None) -> int:
         """Number of scalar numeric parameters (tables, weights, precisions) of one level or of the links."""
@@ -382,3 +428,17 @@ class HierarchicalModel:
 
     def __repr__(self) -> str:
         return f"HierarchicalModel(levels={list(self.level_names)}, periods={list(self.periods)}, links={[k.name for k in self.links]})"
+
+
+def model_parameters(model: HierarchicalModel) -> dict[str, jax.Array]:
+    """``model.parameters()``: the numeric parts (data) of a model, ``{path: array}``."""
+    return model.parameters()
+
+
+def stack_parameters(items: Sequence[HierarchicalModel | Mapping[str, Any]]) -> dict[str, jax.Array]:
+    """A batch of parameter pytrees (from models of one structure, or dicts with the same keys) stacked on a new
+    leading axis, for ``jax.vmap``: ``stack_parameters([scale(model, path, v) for v in values])``."""
+    trees = [p.parameters() if isinstance(p, HierarchicalModel) else dict(p) for p in items]
+    if not trees:
+        raise ValueError("stack_parameters: nothing to stack")
+    return jax.tree.map(lambda *xs: jnp.stack([jnp.asarray(x) for x in xs]), *trees)

@@ -67,9 +67,9 @@ ACCELERATION_STD = 50.0  # rad/s², a joint's unmodelled acceleration (the joint
 # the stability level's noise (standard deviations): the CoM from leg kinematics, m and m/s; the accelerometer
 # against the pendulum (the pelvis is not the CoM), m/s²; the pendulum's unmodelled forces over a tick, m and m/s;
 # the real ZMP about the planned one, m
-LEG_ODOMETRY_STD = (0.005, 0.05)
+LEG_ODOMETRY_STD = (0.002, 0.02)
 IMU_ACCELERATION_STD = 0.5
-COM_PROCESS_STD = (0.002, 0.05)
+COM_PROCESS_STD = (0.01, 0.1)
 ZMP_STD = 0.03
 ARM_JOINT_NAMES = ARM_JOINTS["right"] + ARM_JOINTS["left"]
 

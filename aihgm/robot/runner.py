@@ -98,6 +98,28 @@ class Task:
         return True, {}
 
 
+COMPENSATE = True
+ACTUATOR_TIME_CONSTANT = 0.004
+
+
+class ActuatorCompensation:
+    r"""The joint level's model of its drives, a first-order torque lag :math:`\tau_a \leftarrow \tau_a + \alpha
+    (\tau_c - \tau_a)`, :math:`\alpha = 1 - e^{-\Delta t/T_a}`, inverted: the command that brings the predicted
+    applied torque to the reflex's :math:`\tau_d` in one step, :math:`\tau_c = \tau_a + (\tau_d - \tau_a)/\alpha`,
+    within the effort limit (then the lag shows)."""
+
+    def __init__(self, time_constant: float, dt: float, effort: np.ndarray):
+        self.alpha = 1.0 - np.exp(-dt / time_constant)
+        self.effort = effort
+        self.applied = np.zeros(len(effort))  # the predicted applied torque (efference copy)
+
+    def command(self, desired: np.ndarray) -> np.ndarray:
+        c = self.applied + (desired - self.applied) / self.alpha
+        c = np.minimum(np.maximum(c, -self.effort), self.effort)
+        self.applied = self.applied + self.alpha * (c - self.applied)
+        return c
+
+
 class MessageLine:
     """A link's message on the host: ``gain`` times the value plus the link's noise, arriving ``delay`` seconds (fast
     ticks) after it was sent. Before the first message arrives, :meth:`receive` gives None."""
@@ -149,6 +171,7 @@ class Runner:
         self.dt, self.period = sim.dt, STABILITY_PERIOD * sim.dt
         self.joint = JointBelief(self.model, capacity=self.episode.steps)
         self.kp, self.effort, self.reflex_gain = reflex_parameters(self.model)
+        self.actuator = ActuatorCompensation(ACTUATOR_TIME_CONSTANT, self.dt, self.effort) if COMPENSATE else None
         kinematics = RobotKinematics(sim.joints, task.payload_kg(sim))
         self.stability = StabilityBelief(self.model, kinematics, self.world.start[:2])
         task.setup(sim, kinematics, self.stability.estimator)
@@ -185,7 +208,9 @@ class Runner:
         elapsed = (k - arrived + 1) * self.dt
         q_d = command.q - command.dq * max(command.period - elapsed, 0.0)
         torque = reflex_torque(joint.q, joint.dq, q_d, self.kp, command.kd, self.effort, command.dq, command.tau)
-        sim.step(torque if self.reflex_gain == 1.0 else self.reflex_gain * torque)
+        if self.reflex_gain != 1.0:
+            torque = self.reflex_gain * torque
+        sim.step(self.actuator.command(torque) if self.actuator is not None else torque)
         self.k += 1
         if not self.episode.after_step() or not self.task.after_step(sim) or self.k >= self.episode.steps:
             self.done = True

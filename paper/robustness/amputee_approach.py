@@ -18,8 +18,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from aihgm.tasks.walk import WalkRun  # noqa: E402
-from walk_table import run_resumable, walk_to  # noqa: E402
+from walk_table import run_resumable, walk_run, walk_to  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 OUT_JSON, OUT_MD = HERE / "amputee_approach.json", HERE / "amputee_approach.md"
@@ -28,7 +27,7 @@ DURATION = 40.0
 
 
 def trial(target, seed: int) -> dict:
-    ok, arrived, fell, error = walk_to(WalkRun(seed, ["amputate=right"]), target, DURATION)
+    ok, arrived, fell, error = walk_to(walk_run(seed, ["amputate=right"], "steady", target, DURATION))
     return {"target": list(target), "seed": seed, "success": ok, "arrived_s": arrived if ok else None,
             "fell_at_s": fell, "final_error_m": round(error, 3)}
 

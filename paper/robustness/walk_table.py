@@ -16,15 +16,17 @@ from __future__ import annotations
 
 import argparse
 import json
+import shutil
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
-from aihgm.tasks.episode import fallen  # noqa: E402
-from aihgm.tasks.walk import DEFAULT_GAIT, GAITS, SETTLE_TIME, SUCCESS_RADIUS, WalkRun  # noqa: E402
+from aihgm.robot.runner import Runner  # noqa: E402
+from aihgm.tasks.walk import DEFAULT_GAIT, GAITS, SUCCESS_RADIUS, Walk  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 
@@ -52,54 +54,54 @@ def random_target(seed: int) -> tuple[float, float]:
     return float(r * np.cos(bearing)), float(r * np.sin(bearing))
 
 
-def walk_to(run: WalkRun, target, duration: float) -> tuple[bool, float | None, float | None, float]:
-    """Walk ``run`` to ``target`` for at most ``duration`` s: (success, arrival time, fall time, final pelvis error).
+def walk_run(seed: int, perturb, gait: str = DEFAULT_GAIT, target=(4.0, 0.0), duration: float | None = None,
+             stop_on_arrival: bool = True, lesions=()) -> Runner:
+    """A walk of ``aihgm run walk`` (the robot's model through the one runner), keeping nothing on disk."""
+    task = Walk(target, gait=gait, stop_on_arrival=stop_on_arrival)
+    return Runner(task, seed=seed, duration=duration, perturbations=perturb, lesions=lesions,
+                  out_dir=tempfile.mkdtemp(prefix="aihgm-trial-"))
+
+
+def walk_to(runner: Runner) -> tuple[bool, float | None, float | None, float]:
+    """Step ``runner`` to its end: (success, arrival time, fall time, final pelvis error).
 
     Arrived: the walker standing at its target for ``SETTLE_TIME``; success: arrived, no fall, the pelvis within
     ``SUCCESS_RADIUS``; a fall: :func:`aihgm.tasks.episode.fallen`, as in a task run.
     """
-    sim, walker = run.sim, run.walker
-    walker.set_target(*target)
-    arrived, fell = None, None
-    for _ in range(int(duration / sim.dt)):
-        run.step()
-        if fallen(sim):
-            fell = sim.time
-            break
-        if walker.arrived:
-            arrived = sim.time if arrived is None else arrived
-            if sim.time - arrived >= SETTLE_TIME:
-                break
-        else:
-            arrived = None
-    error = float(np.hypot(*(sim.pelvis_position()[:2] - np.array(target))))
+    while runner.step():
+        pass
+    shutil.rmtree(runner.episode.out, ignore_errors=True)
+    task, sim = runner.task, runner.sim
+    fell = runner.episode.fell_at
+    error = float(np.hypot(*(sim.pelvis_position()[:2] - np.array(task.target))))
+    arrived = task.arrived_at
     return fell is None and arrived is not None and error <= SUCCESS_RADIUS, arrived, fell, error
 
 
 def trial(group: str, seed: int, gait: str = DEFAULT_GAIT, perturb: list[str] | None = None) -> dict:
     """One trial of ``group`` with ``gait``; ``perturb`` replaces the group's perturbations (the push sweep)."""
     spec = GROUPS[group]
-    run = WalkRun(seed, spec["perturb"] if perturb is None else perturb, params=GAITS[gait]())
-    sim, walker = run.sim, run.walker
+    perturb = spec["perturb"] if perturb is None else perturb
     if group == "partial_autonomy":
         rng = np.random.default_rng(900 + seed)
-        duration, fell = 60.0, None
-        for k in range(int(duration / sim.dt)):
-            if k % int(2.0 / sim.dt) == 0:
-                here = sim.pelvis_position()[:2] if k == 0 else walker.state.pelvis[:2]
+        runner = walk_run(seed, perturb, gait, target=(0.0, 0.0), duration=60.0, stop_on_arrival=False)
+        walker = runner.task.walker
+        while not runner.done:
+            if runner.k % int(2.0 / runner.dt) == 0:  # a new pelvis target every 2 s, about where the robot believes it is
+                here = runner.sim.pelvis_position()[:2] if runner.k == 0 else walker.state.pelvis[:2]
                 walker.set_target(*(here + rng.uniform(-1.0, 1.0, 2)))
-            run.step()
-            if fallen(sim):
-                fell = sim.time
-                break
+            runner.step()
+        shutil.rmtree(runner.episode.out, ignore_errors=True)
+        fell = runner.episode.fell_at
         return {"group": group, "seed": seed, "success": fell is None, "fell_at_s": fell, "steps": walker.steps_taken}
     target = random_target(seed) if group == "random_targets" else (4.0, 0.0)
     distance = float(np.hypot(*target))
-    ok, arrived, fell, error = walk_to(run, target, duration=10.0 + 3.0 * distance)
+    runner = walk_run(seed, perturb, gait, target)
+    ok, arrived, fell, error = walk_to(runner)
     return {"group": group, "seed": seed, "target": [round(t, 3) for t in target], "success": ok, "fell_at_s": fell,
             "time_to_target_s": arrived if ok else None, "mean_speed_m_s": round(distance / arrived, 3) if ok else None,
-            "final_error_m": round(error, 3), "progress_m": round(float(sim.pelvis_position()[0]), 3),
-            "steps": walker.steps_taken}
+            "final_error_m": round(error, 3), "progress_m": round(float(runner.sim.pelvis_position()[0]), 3),
+            "steps": runner.task.walker.steps_taken}
 
 
 def run_resumable(path: Path, jobs) -> dict:

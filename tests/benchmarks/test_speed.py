@@ -8,10 +8,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from aihgm.body.valkyrie_table import NOMINAL_POSE
 from aihgm.components.arm_ik import HandIK
 from aihgm.components.min_jerk_mpc import MinimumJerkMPC
-from aihgm.levels.joint import JointLevel
 from aihgm.sim.simulator import Simulator
 from aihgm.worlds import build_world
 
@@ -27,14 +25,12 @@ def test_raw_mj_step(benchmark, sim):
 
 
 @pytest.mark.benchmark(group="500 Hz tick")
-def test_joint_level_tick(benchmark, sim):
-    level = JointLevel.for_simulator(sim)
-    q_set = np.array([NOMINAL_POSE[n] for n in sim.joints])
+def test_standing_step_through_the_robots_model(benchmark, tmp_path):
+    from aihgm.robot.runner import Runner
+    from aihgm.tasks.stand import Stand
 
-    def tick():
-        sim.step(level.step(*sim.sense_joints(), q_set))
-
-    benchmark(tick)
+    runner = Runner(Stand(), duration=1000.0, out_dir=str(tmp_path))
+    benchmark(runner.step)
 
 
 @pytest.mark.benchmark(group="25 Hz arm tick")
