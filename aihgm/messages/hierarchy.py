@@ -416,13 +416,8 @@ def _structure_difference(a: HierarchicalModel, b: HierarchicalModel) -> str | N
     if pa.keys() != pb.keys():
         return sorted(set(pa) ^ set(pb))[0]
     qa, qb = a.parameters(), b.parameters()
-    for path in pa:
-        if path in qa:
-            if qa[path].shape != qb[path].shape:
-                return path
-        elif not _same(pa[path], pb[path]):
-            return path
-    return None
+    differ = [path for path in pa if (qa[path].shape != qb[path].shape if path in qa else not _same(pa[path], pb[path]))]
+    return max(differ, key=len) if differ else None  # the most specific part (a component, not its policy)
 
 
 def on_own_clock(records: Mapping[str, Any], model: HierarchicalModel) -> dict:

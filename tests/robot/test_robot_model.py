@@ -10,6 +10,7 @@ import jax
 import numpy as np
 import pytest
 
+from aihgm.body.valkyrie_table import NOMINAL_POSE
 from aihgm.model import Continuous, Descending, GaussianPrior, HierarchicalModel, Level, LinearGaussianTransition, log_joint, sample
 from aihgm.model.policies import ComponentPolicy
 from aihgm.robot.joint import JointBelief
@@ -134,8 +135,7 @@ def test_an_arm_set_point_step_settles_within_0p3s_with_little_overshoot(tmp_pat
         trace.append(runner.sim.joint_positions()[i])
         lowest = min(lowest, runner.sim.pelvis_height())
     start = int(round(0.5 / runner.dt)) + 1  # the stepped set point reaches the joint level on the tick's next step
-    base = np.mean(trace[start - 50:start])
-    response = (np.array(trace[start:]) - base) / step
+    response = (np.array(trace[start:]) - NOMINAL_POSE[joint]) / step  # from the set point before the step
     outside = np.flatnonzero(np.abs(response - 1.0) > 0.05)
     settling = 0.0 if len(outside) == 0 else (outside[-1] + 1) * runner.dt
     assert settling < 0.3, f"{joint} settled in {settling:.3f} s"
