@@ -22,7 +22,7 @@ def test_unknown_bench_and_task_are_named():
     out = subprocess.run([sys.executable, "-m", "aihgm.cli", "bench", "nothing"], capture_output=True, text=True)
     assert out.returncode != 0 and "unknown benchmark 'nothing'" in out.stderr
     out = subprocess.run([sys.executable, "-m", "aihgm.cli", "run", "dance"], capture_output=True, text=True)
-    assert out.returncode == 2 and "unknown task 'dance'" in out.stderr
+    assert out.returncode == 2 and "invalid choice: 'dance'" in out.stderr and "stand" in out.stderr
 
 
 def test_bench_stand_reports_the_loop_next_to_raw_stepping():

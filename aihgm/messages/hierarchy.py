@@ -37,7 +37,10 @@ the precedent for recording these traces).
 
 Everything is pure: ``agent.init(key)`` and ``agent.step(state, observations)`` are jit-able and vmap-able;
 :func:`rollout` scans ``step`` over a fast-clock trajectory; :class:`OnlineAgent` wraps a jitted ``step`` for a
-simulator loop. The same agent, observations and key give bit-identical records run after run (and the intact
+simulator loop. The numeric parameters (precisions, tables, gains, noise levels) may be passed as data --
+``init(key, params)``, ``step(state, obs, params)``, ``rollout(..., params=...)`` -- so a lesion of them runs
+on the same compiled step and a dose sweep is one ``vmap`` (see :class:`HierarchicalAgent`).
+The same agent, observations and key give bit-identical records run after run (and the intact
 model after a no-op lesion); the online and the scanned forms agree to float32 rounding (XLA compiles a scan body
 and a standalone step separately, so the last bits may differ). References: Friston, Rosch, Parr, Price & Bowman (2017), "Deep temporal models and active
 inference", Neurosci. Biobehav. Rev. 77:388; Parr & Friston (2018), "The discrete and continuous brain";

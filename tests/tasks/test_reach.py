@@ -30,10 +30,20 @@ def test_mpc_paths_are_far_smoother_than_direct_ik(mpc_and_direct):
 
 
 def test_world_frame_targets_and_bad_input(tmp_path):
-    summary = run_task("reach", duration=3.5, out_dir=str(tmp_path), extra={"right": "0.45,-0.25,1.13", "frame": "world"})
-    standing_pelvis_height = summary["min_pelvis_height_m"]  # measured: the pelvis stands still at this height
-    expected = [0.45, -0.25, 1.13 - standing_pelvis_height]  # the robot starts at the world origin, facing +x
-    assert np.allclose(summary["targets_pelvis_frame"]["right"], expected, atol=0.01)
+    """A world-frame target is converted once, at the reach's start, with the pelvis pose the stability level
+    believes in (leg odometry and the IMU): it agrees with the true pelvis frame then to 1 cm."""
+    from aihgm.robot.runner import Runner
+    from aihgm.tasks.reach import SETTLE_S, Reach, true_pelvis_frame
+
+    target = np.array([0.45, -0.25, 1.13])
+    runner = Runner(Reach(right=target, frame="world"), duration=3.5, out_dir=str(tmp_path))
+    truth = None
+    while runner.step():
+        if truth is None and runner.sim.time >= SETTLE_S - 1e-9:  # the tick at which the reach starts
+            truth = true_pelvis_frame(runner.sim, target)
+    summary = runner.summary()
+    assert summary["success"]
+    assert np.allclose(summary["targets_pelvis_frame"]["right"], truth, atol=0.01)
     with pytest.raises(ValueError, match="--right must be X,Y,Z"):
         run_task("reach", out_dir=str(tmp_path), extra={"right": "0.4,a,0"})
     with pytest.raises(ValueError, match="outside the arm workspace"):
