@@ -92,16 +92,19 @@ def draw(model, ax=None):
     """Draw the factor graph with matplotlib: one row per level (slowest on top)."""
     import matplotlib.pyplot as plt
 
+    rows = list(_nodes(model))
+    half = max((len(nodes) - 1) / 2 for _, nodes in rows) if rows else 0.0  # the widest row's half-width
     if ax is None:
-        _, ax = plt.subplots(figsize=(8, 1.8 * len(model.levels) + 1))
+        _, ax = plt.subplots(figsize=(max(8.0, 1.3 * (2 * half + 4)), 1.8 * len(model.levels) + 1))
     pos, colours = {}, {"state": "#9ecae1", "modality": "#fdd0a2", "action": "#a1d99b", "context": "#dadaeb"}
-    for row, (lv, nodes) in enumerate(_nodes(model)):
+    for row, (lv, nodes) in enumerate(rows):
         for col, (kind, v) in enumerate(nodes):
             x, y = col - (len(nodes) - 1) / 2, 2.0 * row
             pos[f"{lv.name}.{v.name}"] = (x, y)
             ax.text(x, y, v.name, ha="center", va="center", fontsize=9,
                     bbox=dict(boxstyle="round" if kind != "modality" else "square", fc=colours[kind]))
-        ax.text(-3.2, 2.0 * row, f"{lv.name}\nperiod {lv.period}", ha="left", va="center", fontsize=10, weight="bold")
+        ax.text(-half - 2.2, 2.0 * row, f"{lv.name}\nperiod {lv.period}", ha="left", va="center", fontsize=10,
+                weight="bold")
     styles = {"transition": ("grey", "--"), "likelihood": ("black", "-"), "policy": ("green", "-"), "initial": ("grey", ":"),
               "descending": ("purple", "-"), "ascending": ("orange", "-")}
     for u, v, kind in edges(model):
@@ -112,7 +115,7 @@ def draw(model, ax=None):
             x1, y1 = x0 + 0.25, y0 + 0.25
         ax.annotate("", (x1, y1), (x0, y0), arrowprops=dict(arrowstyle="->", color=colour, ls=ls,
                     connectionstyle=f"arc3,rad={rad}", shrinkA=12, shrinkB=12))
-    ax.set_xlim(-3.4, 3.4)
+    ax.set_xlim(-half - 2.4, half + 1.0)
     ax.set_ylim(-1, 2.0 * len(model.levels) - 1)
     ax.axis("off")
     return ax

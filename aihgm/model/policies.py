@@ -99,7 +99,7 @@ class HostComponent:
 
     ``name`` names it, ``reads`` lists the variables it reads (the level's states, modalities and context) and
     ``doc`` says what it outputs. The object that computes it is built by whoever runs the model on the host
-    (:mod:`aihgm.robot.runner`), which checks that it matches this declaration.
+    (:mod:`aihgm.robot.runner`), which checks its outputs against the level's declared action.
     """
 
     name: str

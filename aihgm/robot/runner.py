@@ -10,8 +10,9 @@ ticks each level on its clock. Per 2 ms physics step:
 3. at a tick of the **planning level** (0.5 Hz), its categorical belief over the task (the command seen exactly);
 4. at a tick of the **stability level** (25 Hz): the ascending joint-state message arrives (the joint posterior, times
    the link's gain, plus its noise, after its delay), its belief is updated
-   (:class:`~aihgm.robot.stability.StabilityBelief`), and its policy components act on it: the arms' component, then
-   the legs' (:class:`Task`), whose command descends to the joint level (after the link's delay);
+   (:class:`~aihgm.robot.stability.StabilityBelief`), and its policy components act: the arms' component, then the
+   legs' (:class:`Task`), on the base state its leg odometry senses, whose command descends to the joint level (after
+   the link's delay);
 5. the joint level's policy, the impedance reflex about the descending set point (a first-order hold over the
    stability period, :math:`q_d(t) = q_{set} - \dot q_{set} (T - t)`), gives the torques the simulator's drives apply.
 
@@ -223,16 +224,29 @@ class Runner:
         belief = (self.up.receive(k)[0] if self.up.steps else None) or (self.joint.q, self.joint.dq)
         ascending = dataclasses.replace(prop, q=self.up.transmit(belief[0]), dq=self.up.transmit(belief[1]))
         first, st, reads = self.stability.update(ascending, task.expected_contact(), self.zmp_plan, self.period)
-        st = _with_posterior_com(st, self.stability.com)
         self.stability_log.add(t, reads)
         arms = task.arms(ascending, st, t)
         command = task.legs(ascending, st, first, arms, t)
+        if first is not None:
+            self._check_actions(command, arms)
         self.zmp_plan = command.zmp
         down = self.down
         if down.gain != 1.0 or down.noise > 0:  # a lesioned descending message
             command = dataclasses.replace(command, q=down.transmit(command.q), dq=down.gain * command.dq,
                                           tau=down.gain * command.tau)
         down.send(k, command)
+
+    def _check_actions(self, command: Command, arms) -> None:
+        """The host components' outputs against the model's declared actions ``legs`` and ``arms`` (first tick)."""
+        level = self.model.level(STABILITY)
+        n = len(self.sim.joints)
+        legs = np.concatenate([command.q, command.dq, command.tau, command.kd, command.zmp])
+        if legs.shape != (level.action_factors["legs"].dim,) or any(np.shape(v) != (n,) for v in (command.q, command.kd)):
+            raise ValueError(f"task {self.task.name!r}: its legs component returned {legs.shape[0]} numbers; the model "
+                             f"declares legs of dimension {level.action_factors['legs'].dim} (4 x {n} joints + 2)")
+        if arms is not None and np.shape(arms) != (level.action_factors["arms"].dim,):
+            raise ValueError(f"task {self.task.name!r}: its arms component returned shape {np.shape(arms)}; the model "
+                             f"declares arms of dimension {level.action_factors['arms'].dim}")
 
     def run(self) -> dict:
         """Step to the end; returns the summary."""
@@ -258,13 +272,6 @@ class Runner:
 def run(task: Task, **kwargs) -> dict:
     """Run ``task`` through the robot's model (:class:`Runner`); returns the JSON summary."""
     return Runner(task, **kwargs).run()
-
-
-def _with_posterior_com(st, com: np.ndarray):
-    """The base state with the stability level's posterior CoM (horizontal position and velocity) in it."""
-    c, v = st.com.copy(), st.com_velocity.copy()
-    c[:2], v[:2] = com[:2], com[2:4]
-    return dataclasses.replace(st, com=c, com_velocity=v)
 
 
 def _default_kd(sim: Simulator) -> np.ndarray:

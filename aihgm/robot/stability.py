@@ -14,8 +14,14 @@ r"""The stability level's belief on the host, every 40 ms: what it sees, and its
 model (the matrices read from the model, so a lesion of a precision reaches it): predict under the pendulum with the
 ZMP the policy planned, correct with both modalities, and the read-outs of
 :mod:`aihgm.messages.level_gaussian` (free energy = complexity − accuracy, prediction errors raw and
-precision-weighted per modality). ``tests/robot/test_robot_stability.py`` checks it against the JAX level.
-The posterior CoM is what the legs' policy reads (:meth:`StabilityBelief.update` returns the base state with it).
+precision-weighted per modality). ``tests/robot/test_robot_runner.py`` checks it against the JAX level.
+
+**What the legs' policy reads** is the base state the leg odometry senses (:meth:`StabilityBelief.update` returns it
+with the read-outs), not the pendulum's posterior. Measured on the walking table's obstacle condition (three 5 kg
+boxes, seeds 0–19): the walker acting on the posterior CoM caught 10/20 walks (14/20 with a pendulum prior so weak
+that the posterior is within about 1 % of the odometry), acting on the odometry 16/20. The pendulum prior expects the
+plan, so it explains part of a disturbance away and the catch comes late; the read-outs keep it, where it is what
+makes a push surprising.
 """
 
 from __future__ import annotations
@@ -169,8 +175,9 @@ class StabilityBelief:
         self._acc_time += dt
 
     def update(self, prop, expected_contact: dict | None, zmp_plan, dt: float):
-        """One tick: (first state, base state with the posterior CoM, read-outs). ``prop`` carries the ascending
-        joint-state belief in place of the raw encoders; ``zmp_plan`` is the ZMP the legs' policy planned last tick."""
+        """One tick: (first base state, the base state the leg odometry senses, read-outs). ``prop`` carries the
+        ascending joint-state belief in place of the raw encoders; ``zmp_plan`` is the ZMP the legs' policy planned
+        last tick."""
         first = None
         if self.state is None:
             first = self.estimator.initialise(prop, self.start_xy)

@@ -2,7 +2,7 @@
 
 A configuration of the one runner (:mod:`aihgm.robot.runner`): the stability level's ``legs`` component is the walker
 (:class:`aihgm.components.locomotion.WalkingController`), which acts at 25 Hz on the level's belief (leg odometry
-fused with the IMU, the posterior CoM) and the ascending joint-state belief; its ``arms`` component is the min-jerk
+fused with the IMU) and the ascending joint-state belief; its ``arms`` component is the min-jerk
 MPC with hand IK when hand targets are given; the joint level (belief, impedance about the walker's set-point ramp
 plus its feedforward torque) runs at 500 Hz. Ground truth (pelvis position, CoM) is read only for the summary and
 the plots.

@@ -132,3 +132,10 @@ def test_a_negative_target_is_a_target_not_an_option(tmp_path):
 
     args = build_parser().parse_args(_join_coordinates(["run", "walk", "--target", "-1.5,2.0", "--left", "-0.1,0.3,0"]))
     assert args.target == "-1.5,2.0" and args.left == "-0.1,0.3,0"
+
+
+def test_the_declared_sensor_noise_is_what_the_walk_runs_with(tmp_path):
+    """``--perturb noise=SIGMA`` reaches the walk (every sensor scaled), and the summary says what the sensors did."""
+    summary = run_task("walk", seed=0, duration=0.5, out_dir=str(tmp_path), extra={"target": "1,0"},
+                       perturbations=["noise=0.002"])
+    assert summary["encoder_noise_rad"] == 0.002 and summary["sensor_noise"]["gyro"] == pytest.approx(0.01)
