@@ -30,6 +30,8 @@ from aihgm.lesions.lesions import ScaledComponent
 from aihgm.model import HierarchicalModel
 from aihgm.robot.model import JOINT
 
+ACTUATOR_TIME_CONSTANT = 0.004  # s: the drives' torque lag the joint level models (the simulator's drives)
+
 _LOG2PI = math.log(2.0 * math.pi)
 
 
@@ -78,6 +80,7 @@ class JointBelief:
         self.converged = False
         self.ticks = 0
         self.innovations = np.zeros((capacity, 2, n))  # ε_q, ε_v per tick
+        self._scratch, self._tmp = np.zeros((2, n)), np.zeros(n)
         self.covariances: list[tuple] = []  # (prior, posterior) per tick until the recursion converged
 
     def _covariance_step(self) -> None:
@@ -104,30 +107,35 @@ class JointBelief:
             self.covariances.append(((a, b, d), post, self.K))
 
     def update(self, y_q: np.ndarray, y_v: np.ndarray) -> None:
-        """One tick: predict (from the initial prior on the first tick), correct with the encoders and velocities."""
-        if self.ticks:
-            q_prior = self.q + self.dt * self.dq
-            dq_prior = self.dq
-        else:
-            q_prior, dq_prior = self.q, self.dq
+        """One tick: predict (from the initial prior on the first tick), correct with the encoders and velocities.
+        (In place, on preallocated rows: this runs every 2 ms.)"""
         if not self.converged:
             self._covariance_step()
         k00, k01, k10, k11 = self.K
-        e_q = y_q - q_prior
-        e_v = y_v - dq_prior
-        self.q = q_prior + k00 * e_q + k01 * e_v
-        self.dq = dq_prior + k10 * e_q + k11 * e_v
-        if self.ticks < len(self.innovations):
-            row = self.innovations[self.ticks]
-            row[0] = e_q
-            row[1] = e_v
+        q, dq = self.q, self.dq
+        e = self.innovations[self.ticks] if self.ticks < len(self.innovations) else self._scratch
+        e_q, e_v = e[0], e[1]
+        if self.ticks:  # q⁻ = q + Δt q̇ (q̇⁻ = q̇)
+            np.multiply(dq, self.dt, out=e_q)
+            q += e_q
+        np.subtract(y_q, q, out=e_q)
+        np.subtract(y_v, dq, out=e_v)
+        tmp = self._tmp
+        np.multiply(e_q, k00, out=tmp)
+        q += tmp
+        np.multiply(e_v, k01, out=tmp)
+        q += tmp
+        np.multiply(e_q, k10, out=tmp)
+        dq += tmp
+        np.multiply(e_v, k11, out=tmp)
+        dq += tmp
         self.ticks += 1
 
     def readouts(self) -> dict[str, np.ndarray]:
         """Per tick: free energy, complexity, accuracy (per modality too), and the prediction errors per modality,
         raw and precision-weighted (the quantities of :meth:`aihgm.messages.level_gaussian.GaussianLevel.readouts`,
         summed over joints)."""
-        T = self.ticks
+        T = min(self.ticks, len(self.innovations))
         e = self.innovations[:T]
         out = {}
         m = min(len(self.covariances), T)  # ticks before the covariance converged, each with its own constants
@@ -167,3 +175,60 @@ def _tick_readouts(prior, post, K, e_q, e_v, pi_y, pi_v, axis=None) -> dict:
     accuracy = acc_y + acc_v
     return {"free_energy": complexity - accuracy, "complexity": complexity, "accuracy": accuracy,
             "accuracy/encoders": acc_y, "accuracy/velocity": acc_v}
+
+
+class ReflexArc:
+    r"""The joint level's policy on the 2 ms path: the impedance reflex
+    (:func:`aihgm.messages.gaussian.reflex_torque`) about the descending set point's first-order hold, then the
+    joint level's model of its drives inverted.
+
+    For a command (q_set, q̇_set, τ_ff, K_d) held over the stability period T, at time t into it,
+
+    .. math:: 	au_d = g\,[K_p (q_{set} - \dot q_{set}(T - t) - \hat q) + K_d (\dot q_{set} - \hat{\dot q}) + 	au_{ff}],
+
+    with the reflex component's gain g (a lesion's scale). The drives follow a command as a first-order lag,
+    :math:`	au_a \leftarrow 	au_a + lpha(	au_c - 	au_a)`, :math:`lpha = 1 - e^{-\Delta t/T_a}`; the joint level
+    predicts its drives' torque (an efference copy) and sends the command that brings it to τ_d in one step,
+    :math:`	au_c = 	au_a + (	au_d - 	au_a)/lpha`, within the effort limit (then the lag shows). Measured: without
+    this the walker, tuned on a lag-free plant, caught the seed's push from the front 2/10 times instead of 9/10.
+    ``tests/robot/test_robot_joint.py`` checks τ_d against :func:`~aihgm.messages.gaussian.reflex_torque`.
+    """
+
+    def __init__(self, kp: np.ndarray, effort: np.ndarray, gain: float, dt: float,
+                 actuator_time_constant: float = ACTUATOR_TIME_CONSTANT):
+        self.kp, self.effort, self.gain = np.asarray(kp, float), np.asarray(effort, float), float(gain)
+        self._negative_effort = -self.effort
+        self.alpha = 1.0 - math.exp(-dt / actuator_time_constant) if actuator_time_constant > 0 else 1.0
+        self.applied = np.zeros(len(self.kp))  # the drives' torque as the joint level predicts it
+        self._base = self._slope = self._kd = None
+        self._tmp = np.zeros(len(self.kp))
+
+    def hold(self, q_set: np.ndarray, dq_set: np.ndarray, tau_ff: np.ndarray, kd: np.ndarray) -> None:
+        """A new descending command: τ_d = base − (T − t) slope − K_p q̂ − K_d q̂̇ with base and slope fixed."""
+        self._base = self.kp * q_set + kd * dq_set + tau_ff
+        self._slope = self.kp * dq_set
+        self._kd = np.asarray(kd, float)
+
+    def desired(self, q: np.ndarray, dq: np.ndarray, remaining: float) -> np.ndarray:
+        """τ_d (before the drives' limit), ``remaining`` = T − t seconds of the command's hold."""
+        tau = self._base - remaining * self._slope if remaining > 0.0 else self._base.copy()
+        tmp = self._tmp
+        np.multiply(self.kp, q, out=tmp)
+        tau -= tmp
+        np.multiply(self._kd, dq, out=tmp)
+        tau -= tmp
+        if self.gain != 1.0:
+            tau *= self.gain
+        return tau
+
+    def command(self, q: np.ndarray, dq: np.ndarray, remaining: float) -> np.ndarray:
+        """The torque command to the drives."""
+        tau = self.desired(q, dq, remaining)
+        if self.alpha != 1.0:  # τ_c = τ_a + (τ_d − τ_a)/α
+            tau -= self.applied
+            tau *= 1.0 / self.alpha
+            tau += self.applied
+        tau = np.minimum(np.maximum(tau, self._negative_effort), self.effort)
+        if self.alpha != 1.0:
+            self.applied += self.alpha * (tau - self.applied)
+        return tau

@@ -13,8 +13,9 @@ ticks each level on its clock. Per 2 ms physics step:
    (:class:`~aihgm.robot.stability.StabilityBelief`), and its policy components act: the arms' component, then the
    legs' (:class:`Task`), on the base state its leg odometry senses, whose command descends to the joint level (after
    the link's delay);
-5. the joint level's policy, the impedance reflex about the descending set point (a first-order hold over the
-   stability period, :math:`q_d(t) = q_{set} - \dot q_{set} (T - t)`), gives the torques the simulator's drives apply.
+5. the joint level's policy (:class:`~aihgm.robot.joint.ReflexArc`), the impedance reflex about the descending set
+   point (a first-order hold over the stability period, :math:`q_d(t) = q_{set} - \dot q_{set} (T - t)`) through the
+   joint level's inverse model of its drives, gives the torques the simulator's drives apply.
 
 Perception runs bottom-up and action top-down within a step, so each level acts on a belief that has seen this
 step's sensations. The simulator is the stateful side; the levels' updates are the tested fast forms of the model's
@@ -31,9 +32,8 @@ import numpy as np
 
 from aihgm.components.locomotion.leg_ik import RobotKinematics
 from aihgm.lesions.lesions import Lesion, apply
-from aihgm.messages.gaussian import reflex_torque
 from aihgm.robot import records
-from aihgm.robot.joint import JointBelief, reflex_parameters
+from aihgm.robot.joint import JointBelief, ReflexArc, reflex_parameters
 from aihgm.robot.model import (
     ARM_JOINT_NAMES, JOINT, PLANNING, PLANNING_PERIOD, STABILITY, STABILITY_PERIOD, valkyrie_hierarchy,
 )
@@ -99,28 +99,6 @@ class Task:
         return True, {}
 
 
-COMPENSATE = True
-ACTUATOR_TIME_CONSTANT = 0.004
-
-
-class ActuatorCompensation:
-    r"""The joint level's model of its drives, a first-order torque lag :math:`\tau_a \leftarrow \tau_a + \alpha
-    (\tau_c - \tau_a)`, :math:`\alpha = 1 - e^{-\Delta t/T_a}`, inverted: the command that brings the predicted
-    applied torque to the reflex's :math:`\tau_d` in one step, :math:`\tau_c = \tau_a + (\tau_d - \tau_a)/\alpha`,
-    within the effort limit (then the lag shows)."""
-
-    def __init__(self, time_constant: float, dt: float, effort: np.ndarray):
-        self.alpha = 1.0 - np.exp(-dt / time_constant)
-        self.effort = effort
-        self.applied = np.zeros(len(effort))  # the predicted applied torque (efference copy)
-
-    def command(self, desired: np.ndarray) -> np.ndarray:
-        c = self.applied + (desired - self.applied) / self.alpha
-        c = np.minimum(np.maximum(c, -self.effort), self.effort)
-        self.applied = self.applied + self.alpha * (c - self.applied)
-        return c
-
-
 class MessageLine:
     """A link's message on the host: ``gain`` times the value plus the link's noise, arriving ``delay`` seconds (fast
     ticks) after it was sent. Before the first message arrives, :meth:`receive` gives None."""
@@ -171,18 +149,18 @@ class Runner:
                                out_dir, video)
         self.dt, self.period = sim.dt, STABILITY_PERIOD * sim.dt
         self.joint = JointBelief(self.model, capacity=self.episode.steps)
-        self.kp, self.effort, self.reflex_gain = reflex_parameters(self.model)
-        self.actuator = ActuatorCompensation(ACTUATOR_TIME_CONSTANT, self.dt, self.effort) if COMPENSATE else None
+        self.reflex = ReflexArc(*reflex_parameters(self.model), self.dt)
         kinematics = RobotKinematics(sim.joints, task.payload_kg(sim))
         self.stability = StabilityBelief(self.model, kinematics, self.world.start[:2])
+        self._imu_sample = self.stability.estimator.imu_sample  # (500 Hz: one call less)
         task.setup(sim, kinematics, self.stability.estimator)
         self.planning = PlanningBelief(self.model)
         self.up = MessageLine(_link(self.model, f"{JOINT}->{STABILITY}"), self.dt, seed)
         self.down = MessageLine(_link(self.model, f"{STABILITY}->{JOINT}"), self.dt, seed)
-        self.stability_log, self.planning_log = records.TickLog(), records.TickLog()
+        self.stability_times, self.planning_log = [], records.TickLog()
         self.zmp_plan = np.zeros(2)  # (the first tick's prior is the initial one: no plan is read)
-        self.hold = None  # the joint level's set point before the first command arrives: where it believes it is
-        self.k = 0
+        self.held, self.arrived = None, 0  # the command the joint level holds, and the step it arrived
+        self.k, self.steps = 0, self.episode.steps
         self.done = False
 
     def step(self) -> bool:
@@ -194,26 +172,25 @@ class Runner:
             y_q, y_v = prop.q, prop.dq
         else:
             y_q, y_v = sim.sense_joints()
-            self.stability.imu_sample(*sim.sense_pelvis_imu(), self.dt)
+            self._imu_sample(*sim.sense_pelvis_imu(), self.dt)
         joint.update(y_q, y_v)
         if self.up.steps:
             self.up.send(k, (joint.q.copy(), joint.dq.copy()))
         if tick:
             self._stability_tick(prop, k)
-        command, arrived = self.down.receive(k)
-        if command is None:
-            if self.hold is None:
-                n = len(sim.joints)
-                self.hold = Command(joint.q.copy(), np.zeros(n), np.zeros(n), _default_kd(sim), np.zeros(2), self.period)
-            command, arrived = self.hold, k
-        elapsed = (k - arrived + 1) * self.dt
-        q_d = command.q - command.dq * max(command.period - elapsed, 0.0)
-        torque = reflex_torque(joint.q, joint.dq, q_d, self.kp, command.kd, self.effort, command.dq, command.tau)
-        if self.reflex_gain != 1.0:
-            torque = self.reflex_gain * torque
-        sim.step(self.actuator.command(torque) if self.actuator is not None else torque)
-        self.k += 1
-        if not self.episode.after_step() or not self.task.after_step(sim) or self.k >= self.episode.steps:
+        if self.down.steps:  # a conduction delay: the command that arrives now
+            command, arrived = self.down.receive(k)
+            if command is not None and command is not self.held:
+                self._hold(command)
+                self.arrived = arrived
+        if self.held is None:  # before the first command arrives: hold where the joint level believes it is
+            n = len(sim.joints)
+            self._hold(Command(joint.q.copy(), np.zeros(n), np.zeros(n), _default_kd(sim), np.zeros(2), self.period))
+            self.arrived = k
+        remaining = self.period - (k - self.arrived + 1) * self.dt
+        sim.step(self.reflex.command(joint.q, joint.dq, remaining))
+        self.k = k = k + 1
+        if not self.episode.after_step() or not self.task.after_step(sim) or k >= self.steps:
             self.done = True
         return not self.done
 
@@ -221,10 +198,10 @@ class Runner:
         t, task = self.sim.time, self.task
         if (k // STABILITY_PERIOD) % PLANNING_PERIOD == 0:
             self.planning_log.add(t, self.planning.update())
-        belief = (self.up.receive(k)[0] if self.up.steps else None) or (self.joint.q, self.joint.dq)
+        belief = (self.up.receive(k)[0] if self.up.steps else None) or (self.joint.q.copy(), self.joint.dq.copy())
         ascending = dataclasses.replace(prop, q=self.up.transmit(belief[0]), dq=self.up.transmit(belief[1]))
-        first, st, reads = self.stability.update(ascending, task.expected_contact(), self.zmp_plan, self.period)
-        self.stability_log.add(t, reads)
+        first, st = self.stability.update(ascending, task.expected_contact(), self.zmp_plan)
+        self.stability_times.append(t)
         arms = task.arms(ascending, st, t)
         command = task.legs(ascending, st, first, arms, t)
         if first is not None:
@@ -234,7 +211,15 @@ class Runner:
         if down.gain != 1.0 or down.noise > 0:  # a lesioned descending message
             command = dataclasses.replace(command, q=down.transmit(command.q), dq=down.gain * command.dq,
                                           tau=down.gain * command.tau)
-        down.send(k, command)
+        if down.steps:
+            down.send(k, command)
+        else:
+            self._hold(command)
+            self.arrived = k
+
+    def _hold(self, command: Command) -> None:
+        self.held = command
+        self.reflex.hold(command.q, command.dq, command.tau, command.kd)
 
     def _check_actions(self, command: Command, arms) -> None:
         """The host components' outputs against the model's declared actions ``legs`` and ``arms`` (first tick)."""
@@ -256,8 +241,8 @@ class Runner:
         return self.summary()
 
     def readouts(self) -> dict:
-        return {JOINT: records.joint_series(self.joint, self.dt), STABILITY: self.stability_log.series(),
-                PLANNING: self.planning_log.series()}
+        stability = {"time": np.array(self.stability_times), **self.stability.kalman.readouts()}
+        return {JOINT: records.joint_series(self.joint, self.dt), STABILITY: stability, PLANNING: self.planning_log.series()}
 
     def summary(self) -> dict:
         success, fields = self.task.finish(self.sim, self.episode)

@@ -93,51 +93,59 @@ class LinearGaussianLevel:
 
 
 class KalmanBelief:
-    """The exact Kalman filter of a :class:`LinearGaussianLevel`, with its read-outs at every update."""
+    """The exact Kalman filter of a :class:`LinearGaussianLevel` over a fixed set of modalities. Each update keeps
+    its prior and posterior moments and the observations; :meth:`readouts` computes the free energy and the
+    prediction errors of every tick at once (the numbers of :meth:`~aihgm.messages.level_gaussian.GaussianLevel.readouts`)."""
 
-    def __init__(self, level: LinearGaussianLevel):
-        self.level = level
+    def __init__(self, level: LinearGaussianLevel, modalities: tuple[str, ...]):
+        self.level, self.modalities = level, tuple(modalities)
         self.mean, self.cov = None, None
+        self.H = np.vstack([level.H[m] for m in self.modalities])
+        self.R = _block([np.linalg.inv(level.Pi[m]) for m in self.modalities])
+        self.rows = np.cumsum([0] + [level.H[m].shape[0] for m in self.modalities])
+        self.history: list[tuple] = []  # (prior mean, prior cov, posterior mean, posterior cov, y) per tick
 
-    def update(self, inputs: dict, observations: dict) -> dict:
-        lv = self.level
+    def update(self, inputs: dict, y: np.ndarray) -> None:
+        """One tick with ``y``, the modalities' values stacked in ``modalities`` order."""
+        lv, H = self.level, self.H
         if self.mean is None:
             m0, P0 = lv.m0.copy(), lv.P0.copy()
         else:
-            m0 = lv.F @ self.mean + sum(lv.B[u] @ np.asarray(v, float) for u, v in inputs.items())
+            m0 = lv.F @ self.mean
+            for u, v in inputs.items():
+                m0 += lv.B[u] @ v
             P0 = lv.F @ self.cov @ lv.F.T + lv.Q
-        names = list(observations)
-        H = np.vstack([lv.H[m] for m in names])
-        y = np.concatenate([np.asarray(observations[m], float) for m in names])
-        R = _block([np.linalg.inv(lv.Pi[m]) for m in names])
-        e = y - H @ m0
-        S = H @ P0 @ H.T + R
-        K = np.linalg.solve(S, H @ P0).T
-        mean = m0 + K @ e
+        HP = H @ P0
+        S = HP @ H.T + self.R
+        K = np.linalg.solve(S, HP).T
+        mean = m0 + K @ (y - H @ m0)
         cov = P0 - K @ S @ K.T
         cov = 0.5 * (cov + cov.T)
         self.mean, self.cov = mean, cov
-        return self._readouts(m0, P0, mean, cov, observations, e, H)
+        self.history.append((m0, P0, mean, cov, np.array(y, float)))
 
-    def _readouts(self, m0, P0, mu, S, observations, e, H) -> dict:
-        lv = self.level
+    def readouts(self) -> dict[str, np.ndarray]:
+        r"""Per tick: :math:`F = \mathrm{KL}[q \| N(m^-, P^-)] - \sum_m E_q \ln N(y_m; H_m z, \Pi_m^{-1})` (complexity
+        − accuracy, also per modality), the prediction errors :math:`y_m - H_m m^-` and :math:`\Pi_m (y_m - H_m m^-)`."""
+        if not self.history:
+            return {}
+        m0, P0, mu, S, y = (np.array(x) for x in zip(*self.history))
+        lv, d = self.level, mu.shape[1]
         P0_inv = np.linalg.inv(P0)
         diff = mu - m0
-        complexity = 0.5 * (np.trace(P0_inv @ S) + diff @ P0_inv @ diff - len(mu)
+        complexity = 0.5 * (np.einsum("tij,tji->t", P0_inv, S) + np.einsum("ti,tij,tj->t", diff, P0_inv, diff) - d
                             + np.linalg.slogdet(P0)[1] - np.linalg.slogdet(S)[1])
         out = {"complexity": complexity}
-        accuracy = 0.0
-        row = 0
-        for m, value in observations.items():
+        accuracy = np.zeros(len(mu))
+        for m, a, b in zip(self.modalities, self.rows[:-1], self.rows[1:]):
             Hm, Pi = lv.H[m], lv.Pi[m]
-            em = e[row:row + Hm.shape[0]]
-            row += Hm.shape[0]
-            post = np.asarray(value, float) - Hm @ mu
-            acc = (-0.5 * (post @ Pi @ post + np.trace(Pi @ Hm @ S @ Hm.T)) + 0.5 * np.linalg.slogdet(Pi)[1]
-                   - 0.5 * len(post) * _LOG2PI)
+            e = y[:, a:b] - m0 @ Hm.T
+            post = y[:, a:b] - mu @ Hm.T
+            const = 0.5 * np.linalg.slogdet(Pi)[1] - 0.5 * Hm.shape[0] * _LOG2PI
+            acc = -0.5 * (np.einsum("ti,ij,tj->t", post, Pi, post) + np.einsum("ij,tjk,ik->t", Pi @ Hm, S, Hm)) + const
             accuracy += acc
             out[f"accuracy/{m}"] = acc
-            out[f"errors/{m}"], out[f"weighted_errors/{m}"] = em, Pi @ em
+            out[f"errors/{m}"], out[f"weighted_errors/{m}"] = e, e @ Pi.T
         out["accuracy"] = accuracy
         out["free_energy"] = complexity - accuracy
         return out
@@ -162,38 +170,36 @@ class StabilityBelief:
 
     def __init__(self, model: HierarchicalModel, kinematics: RobotKinematics, start_xy, params: WalkParams | None = None):
         self.estimator = make_estimator(kinematics, params or WalkParams())
-        self.kalman = KalmanBelief(LinearGaussianLevel.of(model, STABILITY, self.MODALITIES))
+        self.kalman = KalmanBelief(LinearGaussianLevel.of(model, STABILITY, self.MODALITIES), self.MODALITIES)
         self.start_xy = tuple(start_xy)
         self.state = None
-        self._acc_sum, self._acc_time = np.zeros(2), 0.0
+        self._legs = np.zeros(self.kalman.level.B["legs"].shape[1])  # the legs' action as the transition reads it
+        self._y = np.zeros(6)
 
     def imu_sample(self, accelerometer, orientation, dt: float) -> None:
-        """A pelvis IMU sample between ticks: the accelerometer drives the leg odometry's velocity and the mean
-        horizontal acceleration this level sees."""
+        """A pelvis IMU sample between ticks: the accelerometer drives the leg odometry's velocity (its integral over
+        the tick is also the acceleration this level sees)."""
         self.estimator.imu_sample(accelerometer, orientation, dt)
-        self._acc_sum += dt * (quat_wxyz_to_matrix(orientation) @ np.asarray(accelerometer, float) + GRAVITY_VECTOR)[:2]
-        self._acc_time += dt
 
-    def update(self, prop, expected_contact: dict | None, zmp_plan, dt: float):
-        """One tick: (first base state, the base state the leg odometry senses, read-outs). ``prop`` carries the
+    def update(self, prop, expected_contact: dict | None, zmp_plan):
+        """One tick: (first base state, the base state the leg odometry senses). ``prop`` carries the
         ascending joint-state belief in place of the raw encoders; ``zmp_plan`` is the ZMP the legs' policy planned
         last tick."""
         first = None
         if self.state is None:
             first = self.estimator.initialise(prop, self.start_xy)
         st = self.estimator.update(prop, expected_contact)
-        R = quat_wxyz_to_matrix(prop.pelvis_orientation)
-        self._acc_sum += dt * (R @ np.asarray(prop.pelvis_accelerometer, float) + GRAVITY_VECTOR)[:2]
-        self._acc_time += dt
-        observed = {"leg_odometry": np.concatenate([st.com[:2], st.com_velocity[:2]]),
-                    "imu_acceleration": self._acc_sum / self._acc_time}
-        self._acc_sum, self._acc_time = np.zeros(2), 0.0
-        legs = self.kalman.level.B["legs"]
-        u = np.zeros(legs.shape[1])
-        u[-2:] = zmp_plan
-        reads = self.kalman.update({"legs": u}, observed)
+        if self.estimator.fusion is not None:  # the accelerometer's mean over the tick, as the fusion integrated it
+            acceleration = self.estimator.mean_acceleration[:2]
+        else:  # the tick's sample
+            acceleration = (quat_wxyz_to_matrix(prop.pelvis_orientation) @ np.asarray(prop.pelvis_accelerometer, float)
+                            + GRAVITY_VECTOR)[:2]
+        y = self._y  # leg_odometry (c, ċ), then imu_acceleration
+        y[:2], y[2:4], y[4:] = st.com[:2], st.com_velocity[:2], acceleration
+        self._legs[-2:] = zmp_plan
+        self.kalman.update({"legs": self._legs}, y)
         self.state = st
-        return first, st, reads
+        return first, st
 
     @property
     def com(self) -> np.ndarray:

@@ -37,14 +37,11 @@ class Episode:
             self.recorder = VideoRecorder(sim.model, video)
         self.fell_at: float | None = None
         self._step = int(round(sim.time / sim.dt))  # physics steps so far
+        self.steps = int(round(self.duration / sim.dt))  # physics steps in the run
         self.min_pelvis_height = np.inf
         self.pelvis_height_trace: list[tuple[float, float]] = []
         self._wall_start = self._wall_end = time.perf_counter()
         self._render_time = 0.0
-
-    @property
-    def steps(self) -> int:
-        return int(round(self.duration / self.sim.dt))
 
     def progress(self):
         return tqdm(range(self.steps), desc=self.task, unit="step", file=sys.stderr, mininterval=1.0, leave=False,

@@ -52,3 +52,30 @@ def test_fast_joint_belief_equals_the_jax_kalman_level():
     # the innovations (prediction errors), to the JAX form's rounding above; weighted by the encoders' precision 1e6 they are those times 1e6
     np.testing.assert_allclose(reads["errors/encoders"], np.asarray(records[JOINT]["errors"]["encoders"]), atol=2e-6)
     np.testing.assert_allclose(reads["weighted_errors/encoders"], model.get("joint/precision/encoders") * reads["errors/encoders"])
+
+
+def test_the_fast_reflex_is_the_reflex_law_and_inverts_the_drives_lag():
+    from aihgm.messages.gaussian import reflex_torque
+    from aihgm.robot.joint import ReflexArc, reflex_parameters
+    from aihgm.sim.simulator import Simulator
+    from aihgm.worlds import build_world
+
+    model = valkyrie_hierarchy()
+    kp, effort, gain = reflex_parameters(model)
+    rng = np.random.default_rng(1)
+    q, dq, q_set, dq_set = (rng.normal(0, 0.3, 23) for _ in range(4))
+    tau_ff, kd = rng.normal(0, 5, 23), rng.uniform(1, 30, 23)
+    arc = ReflexArc(kp, effort, gain, 0.002, actuator_time_constant=0.0)
+    arc.hold(q_set, dq_set, tau_ff, kd)
+    for remaining in (0.03, 0.0):
+        expected = reflex_torque(q, dq, q_set - dq_set * remaining, kp, kd, effort, dq_set, tau_ff)
+        np.testing.assert_allclose(arc.command(q, dq, remaining), expected, rtol=1e-12, atol=1e-9)
+    # with the drives' lag modelled, the simulator's drives deliver τ_d itself from the first step (within limits)
+    sim = Simulator(build_world("flat"), seed=0)
+    arc = ReflexArc(kp, effort, gain, sim.dt)
+    arc.hold(q_set, dq_set, 0.01 * tau_ff, kd)
+    for _ in range(3):
+        want = np.clip(arc.desired(q, dq, 0.0), -effort, effort)
+        sim.step(arc.command(q, dq, 0.0))
+        inside = np.abs(want) < 0.3 * effort
+        np.testing.assert_allclose(sim.applied_torque[inside], want[inside], rtol=1e-9, atol=1e-9)

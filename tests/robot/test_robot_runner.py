@@ -40,17 +40,19 @@ def test_a_no_op_lesion_reproduces_the_intact_run_bit_for_bit(tmp_path):
         assert a.keys() == b.keys() and all(np.array_equal(a[k], b[k]) for k in a)
 
 
-def test_the_papers_push_raises_the_stability_levels_free_energy(tmp_path):
-    """Walking 4 m, the seed's push (J = 100, 66.7 N·s) from the front at 3 s: within 0.5 s the stability level's
-    free energy peaks at more than 3× anything it reached before the push, far above its median."""
+@pytest.mark.parametrize("side", ["front", "back"])
+def test_the_papers_push_raises_the_stability_levels_free_energy(tmp_path, side):
+    """Walking 4 m, the seed's push (J = 100, 66.7 N·s) at 3 s: within 0.5 s the stability level's free energy rises
+    above its median by more than 3× as much as the walk's own 95th percentile before the push does (its median is
+    a few nats below zero: the ratio to the median itself means nothing). Measured, seeds 0–3: 6–16×."""
     summary = run_task("walk", seed=0, out_dir=str(tmp_path), extra={"target": "4,0"},
-                       perturbations=["push=100,from=front,at=3"])
+                       perturbations=[f"push=100,from={side},at=3"])
     r = _records(tmp_path)
     t, F = r["stability/time"], r["stability/free_energy"]
     peak = summary["free_energy"]["stability"]["peaks"][0]["peak"]
     assert peak == pytest.approx(F[(t >= 3.0) & (t <= 3.5)].max(), abs=1e-3)
-    assert peak >= 3.0 * F[(t > 0.5) & (t < 3.0)].max()
-    assert peak - np.median(F) >= 3.0 * abs(np.median(F))
+    median, before = np.median(F), np.percentile(F[(t > 0.5) & (t < 3.0)], 95)
+    assert peak - median >= 3.0 * (before - median) and peak - median >= 3.0 * abs(median)
     assert (tmp_path / "free_energy.png").stat().st_size > 1000
     for key in ("stability/weighted_errors/imu_acceleration", "stability/errors/leg_odometry", "joint/complexity",
                 "joint/accuracy/encoders", "joint/weighted_errors/velocity", "planning/free_energy"):
@@ -143,12 +145,13 @@ def test_the_stability_levels_fast_form_equals_the_jax_kalman_level():
     zmp = np.stack([0.3 * t, 0.1 * np.sign(np.sin(2.5 * t))], axis=1)
     legs = np.zeros((T, na))
     legs[:, -2:] = zmp
-    fast = KalmanBelief(LinearGaussianLevel.of(model, STABILITY, StabilityBelief.MODALITIES))
-    means, energies = [], []
+    fast = KalmanBelief(LinearGaussianLevel.of(model, STABILITY, StabilityBelief.MODALITIES), StabilityBelief.MODALITIES)
+    means = []
     for k in range(T):
-        reads = fast.update({"legs": legs[k - 1]} if k else {}, {"leg_odometry": odometry[k], "imu_acceleration": acceleration[k]})
+        fast.update({"legs": legs[k - 1]} if k else {}, np.concatenate([odometry[k], acceleration[k]]))
         means.append(fast.mean.copy())
-        energies.append(reads["free_energy"])
+    reads = fast.readouts()
+    energies = reads["free_energy"]
     obs = {STABILITY: {"leg_odometry": odometry.astype(np.float32), "imu_acceleration": acceleration.astype(np.float32),
                        "legs": legs.astype(np.float32), "arms": np.zeros((T, 8), np.float32)}}
     _, records = rollout(alone, obs, jax.random.PRNGKey(0))
@@ -156,3 +159,5 @@ def test_the_stability_levels_fast_form_equals_the_jax_kalman_level():
     # free energy from the third tick: on the first two the JAX form's float32 posterior covariance, a vague prior's
     # 100 m² less nearly as much, loses its digits (3.5 nats at tick 0); this form is float64
     np.testing.assert_allclose(energies[2:], np.asarray(records[STABILITY]["free_energy"])[2:], rtol=1e-4, atol=1e-3)
+    for m in StabilityBelief.MODALITIES:
+        np.testing.assert_allclose(reads[f"errors/{m}"], np.asarray(records[STABILITY]["errors"][m]), atol=1e-4)

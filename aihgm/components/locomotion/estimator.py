@@ -108,6 +108,7 @@ class BaseEstimator:
         self.kinematic_velocity = np.zeros(3)  # the pelvis' world velocity from the legs alone (last update)
         self.foot_velocities: dict = {}  # side -> the pelvis' world velocity that foot's kinematics implies
         self._dv, self._dt = np.zeros(3), 0.0  # the accelerometer's integral since the last update
+        self.mean_acceleration = np.zeros(3)  # the pelvis IMU's mean world acceleration over the last interval (fused)
         self.contact_age = {s: 0 for s in SIDES}  # updates since each leg's contact onset (0: not in contact)
         self.stump_height = stump_height  # m, above the anchored foot's ground at which a stump may touch down
         self._shank = {s: None for s in kin.stump}  # the stump's shank attitude at the last update (rolling)
@@ -280,6 +281,7 @@ class BaseEstimator:
             self.imu_sample(prop.pelvis_accelerometer, prop.pelvis_orientation, rest)
         lever = cross3(R @ omega, R @ IMU_OFFSET)
         f = self.fusion
+        self.mean_acceleration = self._dv / self._dt  # (Σ (R a + g) δt / Δt over the interval: a read-out)
         f.predict(self._dv, self._dt)
         self._dv[:], self._dt = 0.0, 0.0
         landing = {s for s in SIDES if 0 < self.contact_age[s] <= self.touchdown_ticks}
