@@ -73,14 +73,14 @@ class JointBelief:
         self._initial_mean = np.broadcast_to(np.asarray(initial.offset, float), (2 * n,)).copy()
         self._P0 = (1.0 / _uniform(p0[:n], n, "joint/initial/x/precision"), 0.0,
                     1.0 / _uniform(p0[n:], n, "joint/initial/x/precision"))
-        self.q = self._initial_mean[:n].copy()
-        self.dq = self._initial_mean[n:].copy()
+        self.x = self._initial_mean.reshape(2, n).copy()  # the posterior mean, rows q̂ and q̂̇
+        self.q, self.dq = self.x[0], self.x[1]  # (views)
         self.P: tuple[float, float, float] | None = None  # (P_qq, P_qv, P_vv) of the posterior
         self.K = (0.0, 0.0, 0.0, 0.0)
         self.converged = False
         self.ticks = 0
         self.innovations = np.zeros((capacity, 2, n))  # ε_q, ε_v per tick
-        self._scratch, self._tmp = np.zeros((2, n)), np.zeros(n)
+        self._scratch, self._tmp, self._gain_step = np.zeros((2, n)), np.zeros(n), np.zeros((2, n))
         self.covariances: list[tuple] = []  # (prior, posterior) per tick until the recursion converged
 
     def _covariance_step(self) -> None:
@@ -103,6 +103,7 @@ class JointBelief:
         if self.P is not None and all(abs(x - y) <= 1e-13 * max(abs(y), 1e-300) for x, y in zip(post, self.P)):
             self.converged = True
         self.P, self.K = post, (k00, k01, k10, k11)
+        self._K = np.array([[k00, k01], [k10, k11]])
         if not self.converged:
             self.covariances.append(((a, b, d), post, self.K))
 
@@ -111,24 +112,14 @@ class JointBelief:
         (In place, on preallocated rows: this runs every 2 ms.)"""
         if not self.converged:
             self._covariance_step()
-        k00, k01, k10, k11 = self.K
-        q, dq = self.q, self.dq
+        x = self.x
         e = self.innovations[self.ticks] if self.ticks < len(self.innovations) else self._scratch
-        e_q, e_v = e[0], e[1]
         if self.ticks:  # q⁻ = q + Δt q̇ (q̇⁻ = q̇)
-            np.multiply(dq, self.dt, out=e_q)
-            q += e_q
-        np.subtract(y_q, q, out=e_q)
-        np.subtract(y_v, dq, out=e_v)
-        tmp = self._tmp
-        np.multiply(e_q, k00, out=tmp)
-        q += tmp
-        np.multiply(e_v, k01, out=tmp)
-        q += tmp
-        np.multiply(e_q, k10, out=tmp)
-        dq += tmp
-        np.multiply(e_v, k11, out=tmp)
-        dq += tmp
+            np.multiply(x[1], self.dt, out=self._tmp)
+            x[0] += self._tmp
+        np.subtract(y_q, x[0], out=e[0])
+        np.subtract(y_v, x[1], out=e[1])
+        x += np.matmul(self._K, e, out=self._gain_step)  # m = m⁻ + K ε
         self.ticks += 1
 
     def readouts(self) -> dict[str, np.ndarray]:
@@ -200,35 +191,44 @@ class ReflexArc:
         self._negative_effort = -self.effort
         self.alpha = 1.0 - math.exp(-dt / actuator_time_constant) if actuator_time_constant > 0 else 1.0
         self.applied = np.zeros(len(self.kp))  # the drives' torque as the joint level predicts it
-        self._base = self._slope = self._kd = None
-        self._tmp = np.zeros(len(self.kp))
+        self._base = self._slope = self._gains = None
+        self._carry = 1.0 - 1.0 / self.alpha  # τ_c = τ_d/α + (1 − 1/α) τ_a
+        self._feedback = np.zeros((2, len(self.kp)))
+        self._tau, self._work = np.zeros(len(self.kp)), np.zeros(len(self.kp))
 
     def hold(self, q_set: np.ndarray, dq_set: np.ndarray, tau_ff: np.ndarray, kd: np.ndarray) -> None:
-        """A new descending command: τ_d = base − (T − t) slope − K_p q̂ − K_d q̂̇ with base and slope fixed."""
-        self._base = self.kp * q_set + kd * dq_set + tau_ff
-        self._slope = self.kp * dq_set
-        self._kd = np.asarray(kd, float)
+        """A new descending command: τ_d = g (base − (T − t) slope − K_p q̂ − K_d q̂̇), with base and slope fixed; the
+        drives' inverse folded in, τ_c = τ_d/α + (1 − 1/α) τ_a, as scaled copies of the same terms."""
+        scale = self.gain / self.alpha
+        self._base = scale * (self.kp * q_set + kd * dq_set + tau_ff)
+        self._slope = scale * self.kp * dq_set
+        self._gains = scale * np.stack([self.kp, np.asarray(kd, float)])  # (2, n): on the rows q̂, q̂̇
 
-    def desired(self, q: np.ndarray, dq: np.ndarray, remaining: float) -> np.ndarray:
-        """τ_d (before the drives' limit), ``remaining`` = T − t seconds of the command's hold."""
-        tau = self._base - remaining * self._slope if remaining > 0.0 else self._base.copy()
-        tmp = self._tmp
-        np.multiply(self.kp, q, out=tmp)
-        tau -= tmp
-        np.multiply(self._kd, dq, out=tmp)
-        tau -= tmp
-        if self.gain != 1.0:
-            tau *= self.gain
-        return tau
-
-    def command(self, q: np.ndarray, dq: np.ndarray, remaining: float) -> np.ndarray:
-        """The torque command to the drives."""
-        tau = self.desired(q, dq, remaining)
-        if self.alpha != 1.0:  # τ_c = τ_a + (τ_d − τ_a)/α
-            tau -= self.applied
-            tau *= 1.0 / self.alpha
-            tau += self.applied
-        tau = np.minimum(np.maximum(tau, self._negative_effort), self.effort)
+    def command(self, x: np.ndarray, remaining: float) -> np.ndarray:
+        """The torque command to the drives for the belief ``x`` (rows q̂, q̂̇), ``remaining`` = T − t seconds of the
+        command's hold. (The array is reused: valid until the next call.)"""
+        tau, feedback = self._tau, self._feedback
+        if remaining > 0.0:
+            np.multiply(self._slope, -remaining, out=tau)
+            tau += self._base
+        else:
+            tau[:] = self._base
+        np.multiply(self._gains, x, out=feedback)
+        tau -= feedback[0]
+        tau -= feedback[1]
         if self.alpha != 1.0:
-            self.applied += self.alpha * (tau - self.applied)
+            np.multiply(self.applied, self._carry, out=self._work)
+            tau += self._work
+        np.minimum(tau, self.effort, out=tau)
+        np.maximum(tau, self._negative_effort, out=tau)
+        if self.alpha != 1.0:  # τ_a ← (1 − α) τ_a + α τ_c
+            self.applied *= 1.0 - self.alpha
+            np.multiply(tau, self.alpha, out=self._work)
+            self.applied += self._work
         return tau
+
+    def desired(self, x: np.ndarray, remaining: float) -> np.ndarray:
+        """τ_d itself (before the drives' inverse and limit), for read-outs and tests."""
+        tau = self._base - remaining * self._slope if remaining > 0.0 else self._base.copy()
+        tau -= (self._gains * x).sum(axis=0)
+        return tau * self.alpha

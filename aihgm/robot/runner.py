@@ -100,26 +100,25 @@ class Task:
 
 
 class MessageLine:
-    """A link's message on the host: ``gain`` times the value plus the link's noise, arriving ``delay`` seconds (fast
-    ticks) after it was sent. Before the first message arrives, :meth:`receive` gives None."""
+    """A link's message on the host: ``gain`` times the value plus the link's noise (:meth:`transmit`), arriving
+    ``delay`` seconds after it was sent (a line of that many fast ticks: :meth:`send`, :meth:`receive`)."""
 
     def __init__(self, link, dt: float, seed: int):
         self.gain, self.noise = float(link.gain), float(link.noise)
         self.steps = int(round(float(link.delay) / dt))
         self.rng = np.random.default_rng([int(link.noise_seed), seed])
         self.line: deque = deque()
+        self.held, self.arrived = None, None  # the newest message that has arrived, and the step it arrived
 
-    def send(self, k: int, value):
+    def send(self, k: int, value) -> None:
         self.line.append((k, value))
 
-    def receive(self, k: int):
-        """The newest message sent at or before step k − delay, and the step it arrived."""
-        value = None
+    def receive(self, k: int) -> tuple:
+        """(the newest message sent at or before step k − delay, the step it arrived); (None, None) before the first."""
         while self.line and self.line[0][0] + self.steps <= k:
-            sent, value = self.line.popleft()
+            sent, self.held = self.line.popleft()
             self.arrived = sent + self.steps
-            self.held = value
-        return getattr(self, "held", None), getattr(self, "arrived", None)
+        return self.held, self.arrived
 
     def transmit(self, x: np.ndarray) -> np.ndarray:
         """The message's content: gain × x + noise."""
@@ -152,7 +151,7 @@ class Runner:
         self.reflex = ReflexArc(*reflex_parameters(self.model), self.dt)
         kinematics = RobotKinematics(sim.joints, task.payload_kg(sim))
         self.stability = StabilityBelief(self.model, kinematics, self.world.start[:2])
-        self._imu_sample = self.stability.estimator.imu_sample  # (500 Hz: one call less)
+        self._imu_rows = np.zeros((STABILITY_PERIOD - 1, 7))  # the pelvis IMU between ticks (accelerometer, orientation)
         task.setup(sim, kinematics, self.stability.estimator)
         self.planning = PlanningBelief(self.model)
         self.up = MessageLine(_link(self.model, f"{JOINT}->{STABILITY}"), self.dt, seed)
@@ -166,13 +165,17 @@ class Runner:
     def step(self) -> bool:
         """One 2 ms physics step through the levels; returns False once the run has ended (a fall, or the task)."""
         sim, joint, k = self.sim, self.joint, self.k
-        tick = k % STABILITY_PERIOD == 0
+        phase = k % STABILITY_PERIOD
+        tick = phase == 0
         if tick:
+            if k:  # the pelvis IMU's samples since the last tick, their noise added at once, drive the leg odometry
+                imu = sim.sensed_pelvis_imu(self._imu_rows)
+                self.stability.estimator.imu_samples(imu[:, :3], imu[:, 3:], self.dt)
             prop = sim.sense()
             y_q, y_v = prop.q, prop.dq
         else:
             y_q, y_v = sim.sense_joints()
-            self._imu_sample(*sim.sense_pelvis_imu(), self.dt)
+            sim.record_pelvis_imu(self._imu_rows[phase - 1])
         joint.update(y_q, y_v)
         if self.up.steps:
             self.up.send(k, (joint.q.copy(), joint.dq.copy()))
@@ -188,7 +191,7 @@ class Runner:
             self._hold(Command(joint.q.copy(), np.zeros(n), np.zeros(n), _default_kd(sim), np.zeros(2), self.period))
             self.arrived = k
         remaining = self.period - (k - self.arrived + 1) * self.dt
-        sim.step(self.reflex.command(joint.q, joint.dq, remaining))
+        sim.step(self.reflex.command(joint.x, remaining))
         self.k = k = k + 1
         if not self.episode.after_step() or not self.task.after_step(sim) or k >= self.steps:
             self.done = True

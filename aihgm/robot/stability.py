@@ -104,9 +104,11 @@ class KalmanBelief:
         self.R = _block([np.linalg.inv(level.Pi[m]) for m in self.modalities])
         self.rows = np.cumsum([0] + [level.H[m].shape[0] for m in self.modalities])
         self.history: list[tuple] = []  # (prior mean, prior cov, posterior mean, posterior cov, y) per tick
+        self._steady: tuple | None = None  # (prior cov, gain, posterior cov) once the covariance has converged
 
     def update(self, inputs: dict, y: np.ndarray) -> None:
-        """One tick with ``y``, the modalities' values stacked in ``modalities`` order."""
+        """One tick with ``y``, the modalities' values stacked in ``modalities`` order. The covariance recursion does
+        not depend on the data: once it has converged its gain is kept (the steady-state filter)."""
         lv, H = self.level, self.H
         if self.mean is None:
             m0, P0 = lv.m0.copy(), lv.P0.copy()
@@ -114,13 +116,18 @@ class KalmanBelief:
             m0 = lv.F @ self.mean
             for u, v in inputs.items():
                 m0 += lv.B[u] @ v
-            P0 = lv.F @ self.cov @ lv.F.T + lv.Q
-        HP = H @ P0
-        S = HP @ H.T + self.R
-        K = np.linalg.solve(S, HP).T
+            P0 = None if self._steady else lv.F @ self.cov @ lv.F.T + lv.Q
+        if self._steady:
+            P0, K, cov = self._steady
+        else:
+            HP = H @ P0
+            S = HP @ H.T + self.R
+            K = np.linalg.solve(S, HP).T
+            cov = P0 - K @ S @ K.T
+            cov = 0.5 * (cov + cov.T)
+            if self.cov is not None and np.max(np.abs(cov - self.cov)) <= 1e-13 * np.max(np.abs(cov)):
+                self._steady = (P0, K, cov)
         mean = m0 + K @ (y - H @ m0)
-        cov = P0 - K @ S @ K.T
-        cov = 0.5 * (cov + cov.T)
         self.mean, self.cov = mean, cov
         self.history.append((m0, P0, mean, cov, np.array(y, float)))
 

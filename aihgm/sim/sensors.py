@@ -108,3 +108,37 @@ class NoiseStream:
             self._refill()
         row, self._row = self._row, self._row + 1
         return [channel[row] for channel in self._rows]
+
+    def take(self, k: int) -> list[np.ndarray]:
+        """The next ``k`` samples at once, per channel (k, 3) or (k, 4): the same as ``k`` calls, in order."""
+        parts = []
+        while k > 0:
+            if self._row == self.block:
+                self._refill()
+            n = min(k, self.block - self._row)
+            parts.append([channel[self._row:self._row + n] for channel in self._rows])
+            self._row += n
+            k -= n
+        return [np.concatenate(chunks) for chunks in zip(*parts)] if len(parts) > 1 else parts[0]
+
+
+def _product_table() -> np.ndarray:
+    """(16, 4): row (j, k) is e_j ⊗ e_k for the unit quaternions e_0..e_3, so that q ⊗ r = Σ_jk q_j r_k (e_j ⊗ e_k)."""
+    e = np.eye(4)
+    table = np.zeros((4, 4, 4))
+    for j in range(4):
+        w1, x1, y1, z1 = e[j]
+        for k in range(4):
+            w2, x2, y2, z2 = e[k]
+            table[j, k] = (w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                           w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2)
+    return table.reshape(16, 4)
+
+
+_PRODUCT = _product_table()
+
+
+def quaternion_products(q: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """q ⊗ r row by row for quaternions (k, 4), (w, x, y, z) (what ``mujoco.mju_mulQuat`` computes): the product is
+    bilinear, so it is the outer products q_j r_k times the product table, one matrix product for all rows."""
+    return (q[:, :, None] * r[:, None, :]).reshape(len(q), 16) @ _PRODUCT

@@ -19,7 +19,7 @@ import numpy as np
 
 from aihgm.body import JOINT_NAMES, geometry_extent_z
 from aihgm.body.valkyrie_table import NOMINAL_POSE
-from aihgm.sim.sensors import NoiseStream, SensorNoise
+from aihgm.sim.sensors import NoiseStream, SensorNoise, quaternion_products
 
 if TYPE_CHECKING:  # (a run-time import would be circular: the world declares its SensorNoise from this package)
     from aihgm.worlds.world import World
@@ -100,6 +100,8 @@ class Simulator:
         self._noise_scale = np.array([s for s in (self.encoder_noise, self.velocity_noise) if s > 0])[:, None]
         self._noise_block = np.empty((0, len(self._noise_scale), len(self.joints)))
         self._noise_row = 0
+        self._encoder_row = 0 if self.encoder_noise > 0 else None  # the rows of a step's noise: encoders, velocities
+        self._velocity_row = (1 if self.encoder_noise > 0 else 0) if self.velocity_noise > 0 else None
         self._init_sensor_noise(seed)
         self.reset(pose)
 
@@ -120,6 +122,9 @@ class Simulator:
         for _ in self.sides:
             others += [("force", bias("force")), ("torque", bias("torque"))]
         self._other_noise = NoiseStream(np.random.default_rng([seed, 3]), noise, others, NOISE_BLOCK)
+        names = ["pelvis_imu:gyro", "torso_imu:orientation", "torso_imu:gyro"]
+        names += [f"{s}_foot_ft:{kind}" for s in self.sides for kind in ("force", "torque")]
+        self._other_sensors = [self._sensor[name] for name in names]  # (their slices, in the noise's order)
 
     @property
     def encoder_noise(self) -> float:
@@ -137,6 +142,7 @@ class Simulator:
         drives apply no torque yet."""
         mujoco.mj_resetData(self.model, self.data)
         self._applied = np.zeros(len(self.joints))
+        self._work, self._at_limit = np.zeros(len(self.joints)), np.zeros(len(self.joints), bool)
         pose = NOMINAL_POSE if pose is None else pose
         unknown = sorted(set(pose) - set(JOINT_NAMES))
         if unknown:
@@ -191,16 +197,35 @@ class Simulator:
         accelerometer += accelerometer_noise
         return accelerometer, _rotated(d[self._imu_orientation], rotation)
 
+    def record_pelvis_imu(self, row: np.ndarray) -> None:
+        """The pelvis IMU's exact accelerometer (3) and orientation (4) into ``row`` (7,), for
+        :meth:`sensed_pelvis_imu` to add the noise to a tick's samples at once (the 500 Hz path's cheaper form)."""
+        d = self.data.sensordata
+        row[:3] = d[self._imu_accelerometer]
+        row[3:] = d[self._imu_orientation]
+
+    def sensed_pelvis_imu(self, rows: np.ndarray) -> np.ndarray:
+        """Rows recorded by :meth:`record_pelvis_imu` (k, 7), with the noise and bias the IMU adds: the same draws, in
+        the same order, as ``k`` calls of :meth:`sense_pelvis_imu` (equal to rounding)."""
+        if not self._pelvis_imu_noise.active or not len(rows):
+            return rows
+        accelerometer_noise, rotation = self._pelvis_imu_noise.take(len(rows))
+        out = np.empty_like(rows)
+        out[:, :3] = rows[:, :3] + accelerometer_noise
+        out[:, 3:] = quaternion_products(rows[:, 3:], rotation)
+        return out
+
     def sense_joints(self) -> tuple[np.ndarray, np.ndarray]:
         """Joint encoders and velocity sensors, each with its white noise: what the 500 Hz joint level reads."""
         d = self.data
         if self._noise_row == len(self._noise_block):
             self._noise_block = self.rng.normal(0.0, self._noise_scale, (NOISE_BLOCK, *self._noise_block.shape[1:]))
             self._noise_row = 0
-        noise = iter(self._noise_block[self._noise_row])
+        noise = self._noise_block[self._noise_row]
         self._noise_row += 1
-        q = d.qpos[self._qpos_at] + (next(noise) if self.encoder_noise > 0 else 0.0)
-        dq = d.qvel[self._qvel_at] + (next(noise) if self.velocity_noise > 0 else 0.0)
+        q, dq = d.qpos[self._qpos_at], d.qvel[self._qvel_at]
+        q = q + noise[self._encoder_row] if self._encoder_row is not None else q.copy()
+        dq = dq + noise[self._velocity_row] if self._velocity_row is not None else dq.copy()
         if self._joint_biased:
             q += self._encoder_bias
             dq += self._velocity_bias
@@ -213,13 +238,12 @@ class Simulator:
         d = self.data
         q, dq = self.sense_joints()
         pelvis_accelerometer, pelvis_orientation = self.sense_pelvis_imu()
-        exact = [self.sensor(name) for name in ("pelvis_imu:gyro", "torso_imu:orientation", "torso_imu:gyro")]
-        for s in self.sides:
-            exact += [self.sensor(f"{s}_foot_ft:force"), self.sensor(f"{s}_foot_ft:torque")]
+        data = d.sensordata
         if self._other_noise.active:
-            sensed = [_rotated(x, e) if len(e) == 4 else x + e for x, e in zip(exact, self._other_noise())]
+            sensed = [_rotated(data[at], e) if len(e) == 4 else data[at] + e
+                      for at, e in zip(self._other_sensors, self._other_noise())]
         else:
-            sensed = exact
+            sensed = [data[at].copy() for at in self._other_sensors]
         pelvis_gyro, torso_orientation, torso_gyro = sensed[:3]
         return Proprioception(
             time=float(d.time), q=q, dq=dq,
@@ -243,24 +267,28 @@ class Simulator:
         delivers, τ_{k+1} (:attr:`applied_torque`), is the lag's state for the next step.
         """
         torque = np.asarray(torque, dtype=float)
-        if torque.shape != (len(self.joints),):
+        if torque.shape != self._applied.shape:
             raise ValueError(f"torque must have shape ({len(self.joints)},) for joints {self.joints}, got {torque.shape}")
         if math.isnan(torque.dot(self._zero_torque)):  # 0·τ is NaN exactly when some τ is NaN or ±inf
             raise ValueError("torque contains NaN or inf")
-        if self._actuator_alpha != 1.0:
-            torque = self._applied + self._actuator_alpha * (torque - self._applied)
-        torque = np.minimum(np.maximum(torque, self._negative_effort), self.effort)  # (np.clip's wrapper costs more)
+        applied, work = self._applied, self._work  # (in place, without NumPy's wrappers: this runs at 500 Hz)
+        if self._actuator_alpha != 1.0:  # τ ← τ + α (τ_d − τ)
+            np.subtract(torque, applied, out=work)
+            work *= self._actuator_alpha
+            applied += work
+        else:
+            applied[:] = torque
+        np.minimum(applied, self.effort, out=applied)
+        np.maximum(applied, self._negative_effort, out=applied)
         speed = self.data.qvel[self._qvel_at]
-        at_limit = np.abs(speed) >= self.velocity_limit
+        at_limit = np.greater_equal(np.abs(speed, out=work), self.velocity_limit, out=self._at_limit)
         if np.count_nonzero(at_limit):  # (cheaper than .any() at 500 Hz)
-            torque[at_limit & (torque * speed > 0)] = 0.0
-        self.data.ctrl[self._ctrl_at] = torque
-        self._applied = torque
+            applied[at_limit & (applied * speed > 0)] = 0.0
+        self.data.ctrl[self._ctrl_at] = applied
         for mechanism in self.world.mechanisms:
             mechanism.update(self.model, self.data)
         mujoco.mj_step(self.model, self.data)
 
-    # -- ground truth for logs and summaries (never an input to a controller) -----------------------------------
     @property
     def applied_torque(self) -> np.ndarray:
         """The torques the drives delivered over the last step, after the lag and the limits (a copy)."""
@@ -279,6 +307,10 @@ class Simulator:
 
     def pelvis_height(self) -> float:
         return float(self.data.xpos[self._pelvis, 2])
+
+    def pelvis_uprightness(self) -> float:
+        """cos of :meth:`pelvis_tilt`: the pelvis z axis' vertical component (a plain float)."""
+        return float(self.data.xmat[self._pelvis, 8])
 
     def pelvis_tilt(self) -> float:
         """Angle (rad) between the pelvis z axis and the vertical (in plain floats: read every step, where NumPy's

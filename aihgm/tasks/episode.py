@@ -14,11 +14,12 @@ from aihgm.sim.simulator import Simulator
 
 FALL_PELVIS_HEIGHT = 0.8  # m; below this (or tilted past FALL_TILT) the robot has fallen
 FALL_TILT = np.deg2rad(60.0)
+_UPRIGHT = float(np.cos(FALL_TILT))  # tilted past FALL_TILT: the pelvis z axis' vertical component below this
 
 
 def fallen(sim: Simulator) -> bool:
     """The robot has fallen: its pelvis below ``FALL_PELVIS_HEIGHT`` or tilted beyond ``FALL_TILT``."""
-    return sim.pelvis_height() < FALL_PELVIS_HEIGHT or sim.pelvis_tilt() > FALL_TILT
+    return sim.pelvis_height() < FALL_PELVIS_HEIGHT or sim.pelvis_uprightness() < _UPRIGHT  # (tilt > FALL_TILT)
 
 
 class Episode:
@@ -48,10 +49,11 @@ class Episode:
                     disable=not sys.stderr.isatty())
 
     def after_step(self) -> bool:
-        """Book-keeping after each physics step; returns False once the robot has fallen."""
+        """Book-keeping after each physics step; returns False once the robot has fallen (:func:`fallen`)."""
         sim = self.sim
         height = sim.pelvis_height()
-        self.min_pelvis_height = min(self.min_pelvis_height, height)
+        if height < self.min_pelvis_height:
+            self.min_pelvis_height = height
         self._step += 1
         if self._step % 25 == 0:
             self.pelvis_height_trace.append((sim.time, height))

@@ -93,6 +93,7 @@ class Walk(Task):
         self.hands = {side: np.asarray(p, float) for side, p in (hands or {}).items() if p is not None}
         self.load_known, self.stop_on_arrival = load_known, stop_on_arrival
         self.arrived_at, self.path = None, 0.0
+        self._ticked = False
         self.trace: list[tuple] = []
 
     def start_pose(self, seed: int) -> dict[str, float]:
@@ -134,19 +135,22 @@ class Walk(Task):
         if arms is not None:
             walker.set_arms(dict(zip(ARM_JOINT_NAMES, arms)))
         cmd = walker.act(prop, st, first)
+        self._ticked = True
         com = self.sim.data.subtree_com[self.sim.model.body("pelvis").id]  # (ground truth, for the plot only)
         self.trace.append((time, *com[:2], *st.com[:2], *walker.c, *prop.q[self._hip], *cmd.q[self._hip]))
         return Command(cmd.q, cmd.dq, cmd.tau, cmd.kd, _planned_zmp(walker), cmd.period)
 
     def after_step(self, sim) -> bool:
-        x, y, _ = sim.pelvis_position().tolist()  # (plain floats: this runs every 2 ms step)
-        self.path += math.hypot(x - self._xy[0], y - self._xy[1])
-        self._xy = [x, y]
-        if self.walker.arrived:
-            if self.arrived_at is None:
-                self.arrived_at = sim.time
-        else:
-            self.arrived_at = None
+        if self._ticked:  # the walker changes only at its ticks: read it (and the pelvis path) after the step that ticked
+            self._ticked = False
+            x, y, _ = sim.pelvis_position().tolist()
+            self.path += math.hypot(x - self._xy[0], y - self._xy[1])  # (the path sampled at 25 Hz)
+            self._xy = [x, y]
+            if self.walker.arrived:
+                if self.arrived_at is None:
+                    self.arrived_at = sim.time
+            else:
+                self.arrived_at = None
         return not (self.stop_on_arrival and self.arrived_at is not None and sim.time - self.arrived_at >= SETTLE_TIME)
 
     def finish(self, sim, episode):

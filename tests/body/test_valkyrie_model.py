@@ -98,7 +98,7 @@ def test_velocity_limits_live_in_the_model_and_bind_the_drives():
     from aihgm.sim.simulator import Simulator
     from aihgm.worlds import build_world
 
-    sim = Simulator(build_world("flat"))
+    sim = Simulator(build_world("flat"), actuator_time_constant=0.0)  # (the drives' lag apart: tests/sim)
     np.testing.assert_allclose(sim.velocity_limit, [j.velocity for j in table.JOINTS])
     elbow = sim.joints.index("rightElbowPitch")
     sim.data.qvel[sim._qvel[elbow]] = 12.0  # beyond its 11.5 rad/s

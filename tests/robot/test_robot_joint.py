@@ -69,13 +69,14 @@ def test_the_fast_reflex_is_the_reflex_law_and_inverts_the_drives_lag():
     arc.hold(q_set, dq_set, tau_ff, kd)
     for remaining in (0.03, 0.0):
         expected = reflex_torque(q, dq, q_set - dq_set * remaining, kp, kd, effort, dq_set, tau_ff)
-        np.testing.assert_allclose(arc.command(q, dq, remaining), expected, rtol=1e-12, atol=1e-9)
+        np.testing.assert_allclose(arc.command(np.stack([q, dq]), remaining), expected, rtol=1e-12, atol=1e-9)
     # with the drives' lag modelled, the simulator's drives deliver τ_d itself from the first step (within limits)
     sim = Simulator(build_world("flat"), seed=0)
     arc = ReflexArc(kp, effort, gain, sim.dt)
     arc.hold(q_set, dq_set, 0.01 * tau_ff, kd)
     for _ in range(3):
-        want = np.clip(arc.desired(q, dq, 0.0), -effort, effort)
-        sim.step(arc.command(q, dq, 0.0))
+        x = np.stack([q, dq])
+        want = np.clip(arc.desired(x, 0.0), -effort, effort)
+        sim.step(arc.command(x, 0.0))
         inside = np.abs(want) < 0.3 * effort
         np.testing.assert_allclose(sim.applied_torque[inside], want[inside], rtol=1e-9, atol=1e-9)
