@@ -26,6 +26,8 @@ from aihgm.components.locomotion.small_linalg import cross3, solve
 from aihgm.components.locomotion.sole import admit_sole_tilt, sole_cop
 from aihgm.components.locomotion.wbik import WholeBodyIK
 
+_LOCAL_WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED  # (the enum looked up once)
+
 
 _SWING_DAMPING = 1e-4 * np.eye(6)  # λ²I of the swing leg's acceleration solve
 LEG_JOINTS = ("HipYaw", "HipRoll", "HipPitch", "KneePitch", "AnklePitch", "AnkleRoll")
@@ -86,6 +88,9 @@ class WholeBodyCommander:
         effort = {j.name: j.effort for j in JOINTS}
         self.effort = np.array([effort[n] for n in self.joints])
         self.dcm_error = np.zeros(2)
+        # (index constants: each leg's block of the mass matrix; its joints present in the simulator and where they are)
+        self._leg_block = {s: np.ix_(kin.leg_v[s], kin.leg_v[s]) for s in SIDES}
+        self._leg_present = {s: (kin.leg_in_sim[s] >= 0, kin.leg_in_sim[s][kin.leg_in_sim[s] >= 0]) for s in SIDES}
 
     def set_arms(self, setpoints: dict) -> None:
         """Arm joint set points from the arm components, held by the whole-body IK from the next tick on."""
@@ -226,14 +231,13 @@ class WholeBodyCommander:
         acc, _ = self.plan.sole_acceleration(swing, t)
         q = self.leg_ik.q if self.p.commander.swing_from_estimate else self.ik.q
         pin.computeJointJacobians(m, d, q)
-        J = pin.getFrameJacobian(m, d, kin.sole[swing.side], pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[:, kin.leg_v[swing.side]]
+        J = pin.getFrameJacobian(m, d, kin.sole[swing.side], _LOCAL_WORLD_ALIGNED)[:, kin.leg_v[swing.side]]
         qdd = solve(J.T @ J + _SWING_DAMPING, J.T @ np.array([acc[0], acc[1], acc[2], 0.0, 0.0, acc[3]]))
         M = pin.crba(m, d, q)
-        v = kin.leg_v[swing.side]
-        tau_leg = M[np.ix_(v, v)] @ qdd
+        tau_leg = M[self._leg_block[swing.side]] @ qdd  # (np.ix_'s copy keeps M's memory order, hence its product)
         out = np.zeros(len(self.joints))
-        idx = kin.leg_in_sim[swing.side]
-        out[idx[idx >= 0]] = tau_leg[idx >= 0]
+        present, idx = self._leg_present[swing.side]
+        out[idx] = tau_leg[present]
         return out
 
     def feedforward(self, swing) -> np.ndarray:
@@ -261,6 +265,6 @@ class WholeBodyCommander:
             origin = d.oMf[kin.sole[side]].translation
             r = np.array([cop[side][0] - origin[0], cop[side][1] - origin[1], 0.0])
             wrench = np.concatenate([f, cross3(r, f)])
-            J = pin.getFrameJacobian(m, d, kin.sole[side], pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+            J = pin.getFrameJacobian(m, d, kin.sole[side], _LOCAL_WORLD_ALIGNED)
             total -= J.T @ wrench
         return total[kin.v_index]

@@ -28,10 +28,30 @@ import pinocchio as pin
 
 from aihgm.body.valkyrie_table import PELVIS_IMU
 from aihgm.components.locomotion.leg_ik import SIDES, STUMP_RADIUS, RobotKinematics, plane_height, quat_wxyz_to_matrix
-from aihgm.components.locomotion.small_linalg import cross3, lstsq
+from aihgm.components.locomotion.small_linalg import as_index, cross3, lstsq
 
 
 IMU_OFFSET = np.array(PELVIS_IMU)  # the pelvis IMU's site in the pelvis frame
+
+
+def _rotation_table() -> np.ndarray:
+    """(48, 3): C with R(q) a = Σ_jkl q_j q_k a_l C[(j, k, l)] for unit quaternions q = (w, x, y, z), from the
+    homogeneous form of the rotation matrix (w² + x² + y² + z² = 1), symmetrised over (j, k)."""
+    def rotation(q):
+        w, x, y, z = q
+        return np.array([[w * w + x * x - y * y - z * z, 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                         [2 * (x * y + w * z), w * w - x * x + y * y - z * z, 2 * (y * z - w * x)],
+                         [2 * (x * z - w * y), 2 * (y * z + w * x), w * w - x * x - y * y + z * z]])
+
+    e = np.eye(4)
+    table = np.zeros((4, 4, 3, 3))  # [j, k, i, l]
+    for j in range(4):
+        for k in range(4):
+            table[j, k] = rotation(e[j]) if j == k else 0.5 * (rotation(e[j] + e[k]) - rotation(e[j]) - rotation(e[k]))
+    return table.transpose(0, 1, 3, 2).reshape(48, 3)
+
+
+_ROTATION = _rotation_table()
 
 
 class VelocityFusion:
@@ -119,6 +139,7 @@ class BaseEstimator:
         self.contact = {s: False for s in SIDES}
         self._q = pin.neutral(kin.model)
         self._v = np.zeros(kin.model.nv)
+        self._q_index, self._v_index = as_index(kin.q_index), as_index(kin.v_index)  # (slices where consecutive)
         self._momentum_data = kin.model.createData()  # (its own, for ``angular_momentum``)
         self.state: BaseState | None = None
         self._ground = None  # (point, normal) of the ground a sensed foot last stood on
@@ -155,6 +176,23 @@ class BaseEstimator:
         dv[2] += (az + w * tz + x * ty - y * tx - 9.81) * dt
         self._dt += dt
 
+    def imu_samples(self, accelerometers: np.ndarray, orientations: np.ndarray, dt: float) -> None:
+        """:meth:`imu_sample` for k samples at once ((k, 3) and (k, 4), each covering ``dt``): Δv += Σ (R_i a_i + g) dt
+        (equal to the samples one by one, to rounding). For a unit quaternion R(q) a = Σ_jkl q_j q_k a_l C_jkl is a
+        homogeneous quadratic form in q, so the sum over samples is one matrix product (:data:`_ROTATION`)."""
+        k = len(accelerometers)
+        if not k:
+            return
+        products = (orientations[:, :, None] * orientations[:, None, :]).reshape(k, 16, 1) * accelerometers[:, None, :]
+        self._dv += dt * (products.reshape(k, 48).sum(axis=0) @ _ROTATION)
+        self._dv[2] -= 9.81 * dt * k
+        self._dt += dt * k
+
+    @property
+    def integrated(self) -> tuple[np.ndarray, float]:
+        """(Δv, Δt): the accelerometer's integral Σ (R a + g) δt since the last update, and the time it covers."""
+        return self._dv.copy(), self._dt
+
     def _snap_to_ground(self, side: str) -> None:
         """A sensed foot landing while only a stump carried the estimate takes its height from the ground its foot
         last stood on (the plane through that sole), where kinematics put it within ``ground_snap`` of it: the
@@ -175,7 +213,7 @@ class BaseEstimator:
         kin, q = self.kin, self._q
         q[:3] = 0.0
         q[3:7] = pin.Quaternion(R).coeffs()
-        q[kin.q_index] = prop.q
+        q[self._q_index] = prop.q
         pin.computeJointJacobians(kin.model, kin.data, q)
         pin.updateFramePlacements(kin.model, kin.data)
         return {s: (kin.contact_point(kin.data, s), kin.data.oMf[kin.contact[s]].rotation.copy()) for s in SIDES}
@@ -241,7 +279,7 @@ class BaseEstimator:
         v = self._v
         v[:] = 0.0
         v[3:6] = omega
-        v[kin.v_index] = prop.dq
+        v[self._v_index] = prop.dq
         A, b, feet = [], [], {}
         top = max(load[s] for s in loaded)
         for s in loaded:
@@ -249,9 +287,10 @@ class BaseEstimator:
                 continue
             wgt = np.sqrt(max(load[s], 1.0) / max(top, 1.0))
             J = kin.contact_jacobian(d, s)
-            A.append(wgt * J[:, :3]), b.append(-wgt * (J @ v))
-            feet[s] = (wgt, J[:, :3], -(J @ v))
-        A, b = np.vstack(A), np.concatenate(b)
+            Jv = J @ v
+            A.append(wgt * J[:, :3]), b.append(-wgt * Jv)
+            feet[s] = (wgt, J[:, :3], -Jv)
+        A, b = (A[0], b[0]) if len(A) == 1 else (np.vstack(A), np.concatenate(b))
         v_local = lstsq(A, b)  # base linear velocity in the pelvis frame
         for s in SIDES:
             self.contact_age[s] = self.contact_age[s] + 1 if self.contact[s] else 0
@@ -259,9 +298,10 @@ class BaseEstimator:
         if self.fusion is not None:
             self.foot_velocities = {s: (wgt, R @ lstsq(Js, bs))
                                     for s, (wgt, Js, bs) in feet.items()}
-            v_local = R.T @ self._fuse(prop, R, R @ v_local, omega)
+            v_local = R.T @ self._fuse(prop, R, self.kinematic_velocity.copy(), omega)
         v[:3] = v_local
-        Jc = pin.jacobianCenterOfMass(m, d, self._q, True)
+        # (the joint Jacobians of this configuration are in d from _relative_soles: the same numbers as with q)
+        Jc = pin.jacobianCenterOfMass(m, d, True)
         com_rel = d.com[0].copy()
         com_vel = Jc @ v
         self.state = BaseState(

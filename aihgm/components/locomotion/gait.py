@@ -150,4 +150,7 @@ def zmp_knots(t0: float, zmp_now, steps: list[Step], final_midpoint, end_time: f
 
 def sample(knots: np.ndarray, times: np.ndarray) -> np.ndarray:
     """The reference at ``times`` (held constant beyond the knots): shape (len(times), 2)."""
-    return np.stack([np.interp(times, knots[:, 0], knots[:, 1]), np.interp(times, knots[:, 0], knots[:, 2])], axis=1)
+    out = np.empty((len(times), 2))  # (filled in place: np.stack's numbers)
+    out[:, 0] = np.interp(times, knots[:, 0], knots[:, 1])
+    out[:, 1] = np.interp(times, knots[:, 0], knots[:, 2])
+    return out

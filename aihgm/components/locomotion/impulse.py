@@ -34,14 +34,17 @@ class ImpulseObserver:
         self._grew = False
         self._last = -np.inf  # s, when an impulse above the threshold was last seen
         self._first = -np.inf  # s, when the current one was first seen
+        self._size = (None, 0.0)
 
     def update(self, t: float, com_velocity, ground_force) -> None:
         self._log.append((np.array(com_velocity[:2], float), np.array(ground_force[:2], float)))
         if len(self._log) < self._log.maxlen:
             return
-        before = np.hypot(*self.impulse)
+        # (the last update's size, kept: the same number as recomputing it)
+        before = self._size[1] if self._size[0] is self.impulse else np.hypot(*self.impulse)
         self.impulse = external_impulse(self.mass, [v for v, _ in self._log], [f for _, f in self._log], self.dt)
         size = np.hypot(*self.impulse)
+        self._size = (self.impulse, size)
         self._grew = size > self.threshold and size > before
         if size > self.threshold:
             if t - self._last > self.window:

@@ -11,11 +11,16 @@ The model is loaded once; no allocation-heavy work happens in the loop beyond Pi
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pinocchio as pin
 
 from aihgm.body.pinocchio_model import load_pinocchio
-from aihgm.components.locomotion.small_linalg import solve
+from aihgm.components.locomotion.small_linalg import as_index, solve
+
+_LOCAL_WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED  # (the enum looked up once)
+_LOCAL = pin.ReferenceFrame.LOCAL
 
 LEG_JOINTS = ("HipYaw", "HipRoll", "HipPitch", "KneePitch", "AnklePitch", "AnkleRoll")
 SIDES = ("left", "right")
@@ -37,6 +42,8 @@ def plane_height(point, normal, x: float, y: float) -> float:
 
 
 def quat_wxyz_to_matrix(q: np.ndarray) -> np.ndarray:
+    if type(q) is np.ndarray and q.dtype == np.float64:
+        q = q.tolist()  # (plain floats: the same IEEE arithmetic as on float64 scalars, without their overhead)
     w, x, y, z = q
     return np.array([
         [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
@@ -107,7 +114,7 @@ class RobotKinematics:
     def contact_jacobian(self, data, side: str) -> np.ndarray:
         """3 × nv world-aligned Jacobian of the body point at the contact (Jacobians computed in ``data``): a rolling
         stump's material contact point moves as v_centre + ω × r, r = −STUMP_RADIUS ẑ."""
-        J = pin.getFrameJacobian(self.model, data, self.contact[side], pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        J = pin.getFrameJacobian(self.model, data, self.contact[side], _LOCAL_WORLD_ALIGNED)
         if side not in self.stump:
             return J[:3]
         return J[:3] - pin.skew(self._below) @ J[3:]
@@ -132,6 +139,9 @@ class LegIK:
         self.q = pin.neutral(kin.model)
         self.error = {s: np.inf for s in SIDES}
         self._damping_matrix = damping**2 * np.eye(6)  # λ²I
+        # (each leg's coordinates as a slice where consecutive, and its limits)
+        self._leg_q = {s: as_index(kin.leg_q[s]) for s in SIDES}
+        self._limits = {s: (kin.lower[kin.leg_q[s]].copy(), kin.upper[kin.leg_q[s]].copy()) for s in SIDES}
 
     def seed(self, q_joints: np.ndarray) -> None:
         self.q[self.kin.q_index] = q_joints
@@ -157,11 +167,11 @@ class LegIK:
             for s, M_d in targets.items():
                 fid = kin.sole[s]
                 e = pin.log6(d.oMf[fid].actInv(M_d)).vector
-                self.error[s] = float(np.linalg.norm(e))
-                J = pin.getFrameJacobian(m, d, fid, pin.ReferenceFrame.LOCAL)[:, kin.leg_v[s]]
+                self.error[s] = math.sqrt(e.dot(e))  # (np.linalg.norm's own arithmetic)
+                J = pin.getFrameJacobian(m, d, fid, _LOCAL)[:, kin.leg_v[s]]
                 dq = solve(J.T @ J + self._damping_matrix, J.T @ e)
-                idx = kin.leg_q[s]
-                q[idx] = np.minimum(np.maximum(q[idx] + dq, kin.lower[idx]), kin.upper[idx])
+                idx, (lower, upper) = self._leg_q[s], self._limits[s]
+                q[idx] = np.minimum(np.maximum(q[idx] + dq, lower), upper)
         return q[kin.q_index].copy()
 
     def com(self) -> np.ndarray:

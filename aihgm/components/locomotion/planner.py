@@ -26,10 +26,13 @@ from aihgm.components.locomotion.preview import DCMPlanTracker, PreviewControlle
 from aihgm.components.locomotion.small_linalg import cross3
 
 
+_EYE3 = np.eye(3)
+
+
 def tilt_matrix(normal) -> np.ndarray:
     """The smallest rotation taking the vertical ẑ to ``normal`` (the sole on a plane, before its yaw)."""
     if normal[0] == 0.0 and normal[1] == 0.0:  # level (the usual case: skip the cross product's cost)
-        return np.eye(3)
+        return _EYE3.copy()
     n = np.asarray(normal, float) / np.linalg.norm(normal)
     axis = cross3((0.0, 0.0, 1.0), n)
     s = np.linalg.norm(axis)
@@ -69,6 +72,7 @@ class GaitPlanner:
         self.blocked = None  # the swing that was cut short by a blocked foot
         self.reaimed = None  # the last step re-aimed by a catch
         self._planned_target = None
+        self._offsets = (None, None)
 
     # -- the walk's start and its target ------------------------------------------------------------------------------
     def start(self, st) -> None:
@@ -483,10 +487,13 @@ class GaitPlanner:
         touched down, and standing once the last weight shift is over."""
         p = self.p
         n_sub = int(round(p.period / p.preview_dt))
-        times = self.time + p.preview_dt * (1 + np.arange(self.pc.horizon + n_sub))
-        ref = gait.sample(self.knots, times)
+        key = (p.preview_dt, self.pc.horizon + n_sub)
+        if self._offsets[0] != key:  # (the sample offsets, computed once: the same numbers)
+            self._offsets = (key, p.preview_dt * (1 + np.arange(self.pc.horizon + n_sub)))
+        ref = gait.sample(self.knots, self.time + self._offsets[1])
+        step = getattr(self.pc, "step", None) or self.pc.advance
         for k in range(n_sub):
-            self.pc.advance(ref[k:])
+            step(ref[k:])
         self.time += p.period
         # step events at the end of this tick
         while self.steps and self.steps[0].t_land <= self.time + 1e-9:

@@ -59,6 +59,7 @@ class PreviewController:
         self.A, self.B, self.C = cart_table(dt, com_height)
         self.K, self.f = preview_gains(dt, com_height, self.horizon, q, r)
         self.x = np.zeros((3, 2))  # rows c, ċ, c̈; columns x, y
+        self._minus_K = (None, None)
 
     def reset(self, com_xy, velocity=(0.0, 0.0), acceleration=(0.0, 0.0)) -> None:
         self.x = np.array([com_xy, velocity, acceleration], float)
@@ -73,13 +74,20 @@ class PreviewController:
 
     def advance(self, reference: np.ndarray) -> np.ndarray:
         """One sample with the ZMP reference ``reference[j]`` at k + 1 + j (shape (≥ horizon, 2)); returns the CoM."""
+        self.step(reference)
+        return self.x[0].copy()
+
+    def step(self, reference: np.ndarray) -> None:
+        """:meth:`advance` without its return value."""
         ref = reference[: self.horizon]
         origin = ref[-1]  # translation invariance: the truncated preview (Σf ≠ K₀) would bias by the absolute position
         rel = self.x.copy()
         rel[0] -= origin
-        u = -self.K @ rel + self.f @ (ref - origin)
+        K = self.K
+        if self._minus_K[0] is not K:  # (−K, negated once: the same numbers)
+            self._minus_K = (K, -K)
+        u = self._minus_K[1] @ rel + self.f @ (ref - origin)
         self.x = self.A @ self.x + self.B @ u[None, :]
-        return self.x[0].copy()
 
 
 class DCMPlanTracker(PreviewController):
@@ -103,3 +111,6 @@ class DCMPlanTracker(PreviewController):
         c = xi + (self.x[0] - xi) * np.exp(-self.w * self.dt)
         self.x = np.array([c, self.w * (xi - c), self.w**2 * (c - ref[0])])
         return c.copy()
+
+    def step(self, reference: np.ndarray) -> None:
+        self.advance(reference)

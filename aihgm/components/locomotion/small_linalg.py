@@ -29,6 +29,7 @@ def solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 _lwork: dict[tuple[int, int], tuple[int, int]] = {}
+_EPS = np.finfo(float).eps
 
 
 def lstsq(A: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -37,7 +38,7 @@ def lstsq(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     m, n = A.shape
     if b.shape != (m,):
         raise ValueError(f"lstsq: b must have shape ({m},), got {b.shape}")
-    cond = np.finfo(float).eps * max(m, n)
+    cond = _EPS * max(m, n)
     if (m, n) not in _lwork:
         work, iwork, _ = lapack.dgelsd_lwork(m, n, 1, cond)
         _lwork[m, n] = int(work), int(iwork)
@@ -46,3 +47,12 @@ def lstsq(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     if info != 0:
         raise np.linalg.LinAlgError(f"SVD did not converge (dgelsd info {info})")
     return x[:n]
+
+
+def as_index(idx):
+    """A slice for an index array of consecutive integers (indexing by it reads and writes the same elements, as a
+    view rather than a copy, without the fancy index's few µs), else the array itself."""
+    idx = np.asarray(idx)
+    if idx.ndim == 1 and len(idx) and (np.diff(idx) == 1).all():
+        return slice(int(idx[0]), int(idx[-1]) + 1)
+    return idx
