@@ -179,7 +179,9 @@ def test_velocity_fusion_converges_to_a_constant_velocity_under_noise_and_reject
 
 def test_fused_velocity_follows_a_push_better_than_kinematics_alone():
     """Standing pushed: the accelerometer (proper acceleration, IMU frame, sampled at 500 Hz) fused with the legs'
-    kinematic velocity tracks the simulator's pelvis velocity closer than the kinematic velocity does."""
+    kinematic velocity tracks the simulator's pelvis velocity closer than the kinematic velocity does. Measured with the
+    sensors' declared noise and bias (the IMU's accelerometer biased by about 0.02 m/s²): mean error 8.2 against
+    14.8 mm/s (with exact sensors it was under half)."""
     from aihgm.components.impedance import default_gains, impedance_torque
     from aihgm.components.locomotion.estimator import BaseEstimator, VelocityFusion
     from aihgm.sim.simulator import Simulator
@@ -203,7 +205,7 @@ def test_fused_velocity_follows_a_push_better_than_kinematics_alone():
             est.imu_sample(prop.pelvis_accelerometer, prop.pelvis_orientation, sim.dt)
         sim.step(impedance_torque(q_set, prop.q, prop.dq, gains.kp, gains.kd, sim.effort))
     fused, kinematic = fused[5:], kinematic[5:]  # (after the first 0.2 s: the start pose settling)
-    assert max(fused) < 0.03 and np.mean(fused) < 0.5 * np.mean(kinematic)
+    assert max(fused) < 0.03 and np.mean(fused) < 0.7 * np.mean(kinematic)
 
 
 # -- the ZMP-preview walker's pieces ------------------------------------------------------------------------------
