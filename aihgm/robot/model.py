@@ -64,11 +64,13 @@ COMMANDS = ("stand", "reach", "walk")
 GRAVITY = 9.81
 COM_HEIGHT = 1.0  # m, z_c of the pendulum (Valkyrie's CoM above the soles in the walking crouch)
 ACCELERATION_STD = 50.0  # rad/s², a joint's unmodelled acceleration (the joint level's process noise)
-# the stability level's noise (standard deviations): the CoM from leg kinematics, m and m/s; the accelerometer
-# against the pendulum (the pelvis is not the CoM), m/s²; the pendulum's unmodelled forces over a tick, m and m/s;
-# the real ZMP about the planned one, m
+# the stability level's noise (standard deviations): the CoM from leg kinematics, m and m/s, and the accelerometer
+# against the pendulum (the pelvis is not the CoM), m/s², each before the sensors' own noise adds to it
+# (:func:`stability_precisions`); the pendulum's unmodelled forces over a tick, m and m/s; the real ZMP about the
+# planned one, m
 LEG_ODOMETRY_STD = (0.002, 0.02)
 IMU_ACCELERATION_STD = 0.5
+LEG_LENGTH = 1.0  # m, from the pelvis to the sole: an encoder's error moves the CoM estimate by about this lever
 COM_PROCESS_STD = (0.01, 0.1)
 ZMP_STD = 0.03
 ARM_JOINT_NAMES = ARM_JOINTS["right"] + ARM_JOINTS["left"]
@@ -156,7 +158,17 @@ def joint_level(joints: tuple[str, ...], dt: float, noise: SensorNoise) -> Level
     )
 
 
-def stability_level(n_joints: int, period: float, com_height: float = COM_HEIGHT) -> Level:
+def stability_precisions(noise: SensorNoise) -> tuple[np.ndarray, float]:
+    """The stability level's likelihood precisions: its model's error and the sensors' declared noise, added in
+    variance. Leg odometry: (LEG_ODOMETRY_STD)² + (LEG_LENGTH · σ_encoder, LEG_LENGTH · σ_velocity)², per axis; the IMU's
+    acceleration: IMU_ACCELERATION_STD² + σ_accelerometer² + σ_bias²."""
+    position, velocity = LEG_ODOMETRY_STD
+    odometry = np.array([position**2 + (LEG_LENGTH * noise.encoder) ** 2, velocity**2 + (LEG_LENGTH * noise.velocity) ** 2])
+    imu = IMU_ACCELERATION_STD**2 + noise.accelerometer**2 + noise.accelerometer_bias**2
+    return np.repeat(1.0 / odometry, 2), 1.0 / imu
+
+
+def stability_level(n_joints: int, period: float, noise: SensorNoise, com_height: float = COM_HEIGHT) -> Level:
     A, b = lipm_transition(period, com_height)
     w2 = GRAVITY / com_height
     I2 = np.eye(2)
@@ -164,7 +176,7 @@ def stability_level(n_joints: int, period: float, com_height: float = COM_HEIGHT
     pick_zmp = np.zeros((2, na))
     pick_zmp[:, -2:] = I2
     com_process = np.repeat(np.array(COM_PROCESS_STD) ** -2.0, 2)
-    odometry = np.repeat(np.array(LEG_ODOMETRY_STD) ** -2.0, 2)
+    odometry, imu = stability_precisions(noise)
     legs = HostComponent("legs", reads=("com", "zmp", "leg_odometry", "joint_state", "goal"),
                          doc="whole-body set points of the legs' policy (the walker, or a posture hold)")
     arms = HostComponent("arms", reads=("joint_state", "goal"),
@@ -186,7 +198,7 @@ def stability_level(n_joints: int, period: float, com_height: float = COM_HEIGHT
         likelihoods={
             "leg_odometry": LinearGaussianLikelihood({"com": np.eye(4)}, precision=odometry),
             "imu_acceleration": LinearGaussianLikelihood({"com": np.hstack([w2 * I2, 0 * I2]), "zmp": -w2 * I2},
-                                                         precision=IMU_ACCELERATION_STD**-2.0),
+                                                         precision=imu),
         },
         period=STABILITY_PERIOD,
     )
@@ -225,7 +237,7 @@ def valkyrie_hierarchy(joints: tuple[str, ...] | None = None, dt: float = 0.002,
     noise = SensorNoise() if noise is None else noise
     n = len(joints)
     joint = joint_level(joints, dt, noise)
-    stability = stability_level(n, dt * STABILITY_PERIOD, com_height)
+    stability = stability_level(n, dt * STABILITY_PERIOD, noise, com_height)
     planning = planning_level(COMMANDS, command)
     down = Descending(STABILITY, JOINT, fn=lambda a: {k: v for k, v in split_legs(a["legs"], n).items() if k != "zmp_plan"},
                       outputs=[Continuous(k, n) for k in ("q_set", "dq_set", "tau_ff", "kd")])

@@ -42,6 +42,9 @@ def test_the_sensors_declared_noise_is_the_joint_levels_precision():
     noisy = valkyrie_hierarchy(noise=SensorNoise(encoder=2e-3, velocity=0.05))
     assert noisy.get("joint/precision/encoders") == pytest.approx(1 / 2e-3**2)
     assert noisy.get("joint/precision/velocity") == pytest.approx(1 / 0.05**2)
+    quiet, loud = valkyrie_hierarchy(noise=SensorNoise().scaled(0.0)), valkyrie_hierarchy(noise=SensorNoise().scaled(4.0))
+    for path in ("stability/precision/leg_odometry", "stability/precision/imu_acceleration"):  # the sensors' noise adds
+        assert np.all(np.asarray(loud.get(path)) < np.asarray(quiet.get(path)))
 
 
 class _SetPoint:
