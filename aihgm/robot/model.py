@@ -44,11 +44,13 @@ Every precision, component and message is a named part (``aihgm model paths valk
 
 from __future__ import annotations
 
+import jax.numpy as jnp
 import numpy as np
 
 from aihgm.body.valkyrie_table import JOINTS, NOMINAL_POSE
 from aihgm.components.arm_ik import ARM_JOINTS
 from aihgm.components.impedance import default_gains
+from aihgm.messages.gaussian import reflex_torque
 from aihgm.model import (
     Ascending, Categorical, CategoricalLikelihood, CategoricalPolicy, CategoricalPrior, CategoricalTransition,
     ComponentPolicy, Continuous, Descending, GaussianPrior, HierarchicalModel, Level, LinearGaussianLikelihood,
@@ -90,10 +92,6 @@ class ImpedanceReflex:
         return {"kp": self.kp}
 
     def __call__(self, belief, context):
-        import jax.numpy as jnp
-
-        from aihgm.messages.gaussian import reflex_torque
-
         n = self.kp.shape[0]
         x = jnp.asarray(belief["x"])
         return reflex_torque(x[:n], x[n:], jnp.asarray(context["q_set"]), self.kp, jnp.asarray(context["kd"]),
