@@ -1,6 +1,8 @@
 """The ``aihgm`` command line.
 
-Every ``--json`` output is exactly one JSON object on stdout; logs and progress bars go to stderr.
+Every ``--json`` output is exactly one JSON object on stdout; logs and progress bars go to stderr. Exit codes: 0 the
+run succeeded; 1 the task failed or the robot fell (the summary is written); 2 bad input (nothing is written);
+130 interrupted.
 
     aihgm model show valkyrie|valkyrie-hierarchy [--json] [--diagram FILE]
     aihgm model paths valkyrie-hierarchy [--json]
@@ -96,7 +98,7 @@ def _run(args: argparse.Namespace) -> int:
     summary = run_task(args.task, seed=args.seed, duration=args.duration, perturbations=args.perturb,
                        out_dir=args.out, video=args.video, extra=vars(args), lesions=args.lesion)
     _print(summary, args.json)
-    return 0
+    return 0 if summary["success"] else 1
 
 
 def _bench_names() -> list[str]:
@@ -106,16 +108,16 @@ def _bench_names() -> list[str]:
 
 
 def _bench(args: argparse.Namespace) -> int:
-    names = _bench_names()
-    if args.name not in names:
-        raise SystemExit(f"aihgm bench: unknown benchmark {args.name!r}; known: {', '.join(names)}")
-    module = importlib.import_module(f"aihgm.bench.{args.name}")
+    module = importlib.import_module(f"aihgm.bench.{args.name}")  # (a known name: the parser's choices)
     _print(module.run(quick=args.quick), args.json)
     return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from aihgm import __version__
+
     parser = argparse.ArgumentParser(prog="aihgm", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--version", action="version", version=f"aihgm {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
 
     model = sub.add_parser("model", help="inspect a robot or its hierarchical model").add_subparsers(dest="action", required=True)
@@ -152,8 +154,8 @@ def build_parser() -> argparse.ArgumentParser:
         module.add_arguments(task)
         task.set_defaults(func=_run)
 
-    bench = sub.add_parser("bench", help="benchmarks against a baseline measured in the same run")
-    bench.add_argument("name", help="benchmark name (a module of aihgm.bench)")
+    bench = sub.add_parser("bench", help=f"benchmarks against a baseline measured in the same run ({', '.join(_bench_names())})")
+    bench.add_argument("name", choices=_bench_names(), metavar="NAME", help=f"one of: {', '.join(_bench_names())}")
     bench.add_argument("--quick", action="store_true", help="fewer repetitions")
     bench.add_argument("--json", action="store_true")
     bench.set_defaults(func=_bench)
@@ -197,13 +199,22 @@ def _join_coordinates(argv: list[str]) -> list[str]:
 
 def main(argv: list[str] | None = None) -> int:
     global _RESULT
-    args = build_parser().parse_args(_join_coordinates(sys.argv[1:] if argv is None else list(argv)))
+    argv = _join_coordinates(sys.argv[1:] if argv is None else list(argv))
+    if any(a == "--video" or a.startswith("--video=") for a in argv):
+        os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering: before MuJoCo is first imported
+    args = build_parser().parse_args(argv)
     _RESULT = _stdout_to_stderr()
     try:
         return args.func(args)
     except (ValueError, KeyError) as error:
         sys.stderr.write(f"aihgm: error: {error}\n")
         return 2
+    except OSError as error:  # an output folder or file that cannot be written
+        sys.stderr.write(f"aihgm: error: cannot write {error.filename!r}: {error.strerror or error}\n")
+        return 2
+    except KeyboardInterrupt:
+        sys.stderr.write("aihgm: interrupted\n")
+        return 130
     finally:
         _RESULT.flush()
 

@@ -20,7 +20,7 @@ def test_bench_mpc_json_survives_the_qpoases_banner():
 
 def test_unknown_bench_and_task_are_named():
     out = subprocess.run([sys.executable, "-m", "aihgm.cli", "bench", "nothing"], capture_output=True, text=True)
-    assert out.returncode != 0 and "unknown benchmark 'nothing'" in out.stderr
+    assert out.returncode == 2 and "invalid choice: 'nothing'" in out.stderr
     out = subprocess.run([sys.executable, "-m", "aihgm.cli", "run", "dance"], capture_output=True, text=True)
     assert out.returncode == 2 and "invalid choice: 'dance'" in out.stderr and "stand" in out.stderr
 
@@ -30,3 +30,49 @@ def test_bench_stand_reports_the_loop_next_to_raw_stepping():
     assert report["raw_mj_step"]["steps_per_s"] > 0 and report["stand_loop"]["real_time_factor"] > 1.0
     ratio = report["stand_loop"]["steps_per_s"] / report["raw_mj_step"]["steps_per_s"]
     assert abs(report["loop_over_raw"] - ratio) < 2e-3
+
+
+def _cli(*args, cwd=None, env=None):
+    return subprocess.run([sys.executable, "-m", "aihgm.cli", *args], capture_output=True, text=True, cwd=cwd, env=env)
+
+
+def test_version_and_the_benchmarks_listed():
+    from aihgm import __version__
+
+    assert _cli("--version").stdout.strip() == f"aihgm {__version__}"
+    assert "inference, mpc, stand, walk" in _cli("bench", "--help").stdout
+
+
+def test_exit_codes_a_fall_is_1_with_its_summary_and_bad_input_is_2_with_nothing_written(tmp_path):
+    out = _cli("run", "stand", "--duration", "3", "--perturb", "amputate=right", "--out", str(tmp_path / "fell"), "--json")
+    assert out.returncode == 1 and json.loads(out.stdout)["fell"] and (tmp_path / "fell" / "summary.json").exists()
+    out = _cli("run", "walk", "--target", "1e9,0", "--out", str(tmp_path / "far"))
+    assert out.returncode == 2 and "at most 50 m" in out.stderr and not (tmp_path / "far").exists()
+    out = _cli("run", "stand", "--duration", "0.2", "--out", "/proc/aihgm-cannot-write")
+    assert out.returncode == 2 and "cannot write" in out.stderr and "Traceback" not in out.stderr
+
+
+def test_video_without_mujoco_gl_set_and_runs_that_do_not_overwrite_each_other(tmp_path):
+    import os
+
+    env = {k: v for k, v in os.environ.items() if k != "MUJOCO_GL"}
+    out = _cli("run", "stand", "--duration", "0.2", "--video", "stand.mp4", cwd=tmp_path, env=env)
+    assert out.returncode == 0, out.stderr
+    assert (tmp_path / "stand.mp4").stat().st_size > 0
+    import time
+
+    time.sleep(1.1)  # (the default folder is named to the second)
+    assert _cli("run", "stand", "--duration", "0.2", cwd=tmp_path).returncode == 0
+    assert len(list((tmp_path / "runs").glob("stand-seed0-*"))) == 2
+
+
+def test_ctrl_c_is_exit_130_without_a_traceback(tmp_path):
+    import signal
+    import time
+
+    proc = subprocess.Popen([sys.executable, "-m", "aihgm.cli", "run", "stand", "--duration", "120", "--out", str(tmp_path)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(8.0)  # imports and set-up, then the run
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and "interrupted" in err and "Traceback" not in err

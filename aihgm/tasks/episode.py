@@ -29,7 +29,7 @@ class Episode:
         self.task, self.sim, self.seed, self.duration = task, sim, seed, float(duration)
         if self.duration <= 0 or not np.isfinite(self.duration):
             raise ValueError(f"duration must be a positive number of seconds, got {duration}")
-        self.out = Path(out_dir) if out_dir else Path("runs") / f"{task}-seed{seed}"
+        self.out = Path(out_dir) if out_dir else Path("runs") / f"{task}-seed{seed}-{time.strftime('%Y%m%d-%H%M%S')}"
         self.out.mkdir(parents=True, exist_ok=True)
         self.recorder = None
         if video:
@@ -72,7 +72,7 @@ class Episode:
         video = self.recorder.close() if self.recorder is not None else None
         summary = {
             "task": self.task, "seed": self.seed, "success": bool(success and self.fell_at is None),
-            "fell": self.fell_at is not None, "fell_at_s": self.fell_at,
+            "fell": self.fell_at is not None, "fell_at_s": None if self.fell_at is None else round(self.fell_at, 4),
             "sim_time_s": round(self.sim.time, 4), "wall_time_s": round(wall, 3),
             "real_time_factor": round(self.sim.time / wall, 2) if wall > 0 else None,
             "perturbations": [p.as_dict() for p in self.sim.world.perturbations],

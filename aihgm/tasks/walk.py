@@ -30,6 +30,7 @@ HAND_REACH_TIME = 2.0  # s for the arms to bring the hands to their targets whil
 SUCCESS_RADIUS = 0.25  # m
 SETTLE_TIME = 1.0  # s standing at the target before the run ends
 DEFAULT_TARGET = (2.0, 0.0)
+MAX_TARGET_DISTANCE = 50.0  # m, from the world's origin
 # ``--gait``: the fast gait (0.45 m steps, the issue's ≥ 0.4 m/s) or the steady one (``WalkParams()``, ``WalkRun``'s
 # default: 0.30 m steps, which catch a push at more phases of the gait)
 GAITS = {"fast": WalkParams.fast_gait, "steady": WalkParams}
@@ -64,6 +65,8 @@ def parse_target(text) -> tuple[float, float]:
         raise ValueError(f"walk: --target must be two numbers X,Y, got {text!r}") from None
     if not (np.isfinite(x) and np.isfinite(y)):
         raise ValueError("walk: --target must be finite")
+    if math.hypot(x, y) > MAX_TARGET_DISTANCE:
+        raise ValueError(f"walk: --target {x:g},{y:g} is {math.hypot(x, y):.3g} m away; at most {MAX_TARGET_DISTANCE:g} m")
     return x, y
 
 
