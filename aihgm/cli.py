@@ -29,10 +29,11 @@ def _print(obj: dict, as_json: bool) -> None:
         _RESULT.write(json.dumps(obj) + "\n")
         _RESULT.flush()
     else:
-        for key, value in obj.items():
-            if isinstance(value, (list, dict)) and len(json.dumps(value)) > 100:
-                value = f"<{type(value).__name__} of {len(value)}>"
-            _RESULT.write(f"{key:>22}: {value}\n")
+        for key, value in obj.items():  # (values as JSON writes them: true, null, [1.0, 2.0])
+            text = value if isinstance(value, str) else json.dumps(value)
+            if isinstance(value, (list, dict)) and len(text) > 100:
+                text = f"<{type(value).__name__} of {len(value)}>"
+            _RESULT.write(f"{key:>22}: {text}\n")
         _RESULT.flush()
 
 

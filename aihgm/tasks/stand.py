@@ -10,6 +10,7 @@ import numpy as np
 
 from aihgm.body.valkyrie_table import NOMINAL_POSE
 from aihgm.components.impedance import default_gains
+from aihgm.robot.records import perturbation_times
 from aihgm.robot.runner import Command, Task
 
 MIN_PELVIS_HEIGHT = 1.0  # m
@@ -57,6 +58,9 @@ def _plot_pelvis_height(episode) -> None:
     fig, ax = plt.subplots(figsize=(6, 3))
     ax.plot(t, z, label="pelvis height")
     ax.axhline(MIN_PELVIS_HEIGHT, color="r", ls="--", lw=1, label="1.0 m")
+    for label, at in perturbation_times(episode.sim.world.perturbations):
+        ax.axvline(at, color="k", ls=":", lw=1)
+        ax.text(at, MIN_PELVIS_HEIGHT, f" {label}", fontsize=7, va="bottom")
     ax.set(xlabel="time (s)", ylabel="m", title="stand: pelvis height")
     ax.legend()
     fig.tight_layout()

@@ -199,7 +199,7 @@ def _plot(trace, episode) -> None:
     a = np.array(trace)
     t = a[:, 0]
     fig, axes = plt.subplots(3, 1, figsize=(7, 8), sharex=True)
-    for ax, i, name in ((axes[0], 1, "sagittal (x)"), (axes[1], 2, "lateral (y)")):
+    for ax, i, name in ((axes[0], 1, "world x"), (axes[1], 2, "world y")):
         ax.plot(t, a[:, i], label="CoM (simulator)")
         ax.plot(t, a[:, i + 2], "--", label="CoM (estimate)")
         ax.plot(t, a[:, i + 4], ":", label="CoM reference (ZMP preview)")
