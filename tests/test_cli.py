@@ -66,7 +66,7 @@ def test_video_without_mujoco_gl_set_and_runs_that_do_not_overwrite_each_other(t
     assert len(list((tmp_path / "runs").glob("stand-seed0-*"))) == 2
 
 
-def test_ctrl_c_is_exit_130_without_a_traceback(tmp_path):
+def test_ctrl_c_is_exit_130_with_the_run_so_far_kept_and_marked(tmp_path):
     import signal
     import time
 
@@ -76,3 +76,17 @@ def test_ctrl_c_is_exit_130_without_a_traceback(tmp_path):
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130 and "interrupted" in err and "Traceback" not in err
+    summary = json.loads((tmp_path / "summary.json").read_text())  # the run so far, kept and marked
+    assert summary["interrupted"] and 0 < summary["sim_time_s"] < 120
+
+
+def test_a_failing_run_leaves_its_output_folder_as_it_was(tmp_path):
+    """An unreachable reach fails after set-up: the folder it would have written is not created, and an existing
+    one keeps its files."""
+    out = _cli("run", "reach", "--right", "3,0,0", "--out", str(tmp_path / "new"))
+    assert out.returncode == 2 and not (tmp_path / "new").exists()
+    (tmp_path / "old").mkdir()
+    (tmp_path / "old" / "summary.json").write_text("{}")
+    out = _cli("run", "reach", "--right", "3,0,0", "--out", str(tmp_path / "old"))
+    assert out.returncode == 2 and (tmp_path / "old" / "summary.json").read_text() == "{}"
+    assert not [p for p in tmp_path.iterdir() if ".partial-" in p.name]  # nothing staged is left behind

@@ -50,6 +50,7 @@ def run(quick: bool = False) -> dict:
             wall["raw_mj_step"] += t1 - t0
             wall["python_pd"] += t2 - t1
             wall["stand_loop"] += t3 - t2
+        runner.episode.discard()
     rate = {k: steps / v for k, v in wall.items()}
     return {
         "benchmark": "stand", "steps": steps, "blocks": BLOCKS, "timestep_s": dt,

@@ -48,6 +48,7 @@ def run(quick: bool = False) -> dict:
             for _ in block:
                 runner.step()
             raw_wall, walk_wall = raw_wall + t1 - t0, walk_wall + time.perf_counter() - t1
+        runner.episode.discard()
     sim_time = steps * runner.dt
     ticks = int(np.ceil(steps / STABILITY_PERIOD))
     return {

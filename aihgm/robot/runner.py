@@ -237,18 +237,28 @@ class Runner:
                              f"declares arms of dimension {level.action_factors['arms'].dim}")
 
     def run(self) -> dict:
-        """Step to the end; returns the summary."""
-        for _ in self.episode.progress():
-            if not self.step():
-                break
+        """Step to the end; returns the summary. Interrupted (Ctrl-C), the run so far is summarised, marked
+        ``interrupted``, and the interrupt goes on; a failure leaves nothing written."""
+        try:
+            for _ in self.episode.progress():
+                if not self.step():
+                    break
+        except KeyboardInterrupt:
+            self.summary(interrupted=True)
+            raise
+        except BaseException:
+            self.episode.discard()
+            raise
         return self.summary()
 
     def readouts(self) -> dict:
         stability = {"time": np.array(self.stability_times), **self.stability.kalman.readouts()}
         return {JOINT: records.joint_series(self.joint, self.dt), STABILITY: stability, PLANNING: self.planning_log.series()}
 
-    def summary(self) -> dict:
+    def summary(self, interrupted: bool = False) -> dict:
         success, fields = self.task.finish(self.sim, self.episode)
+        if interrupted:
+            fields["interrupted"] = True
         free_energy = records.write(self.episode.out, self.readouts(), self.world.perturbations)
         return self.episode.summary(
             success=success, rates_hz={JOINT: 1 / self.dt, STABILITY: 1 / self.period,

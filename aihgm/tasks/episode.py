@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import json
+import os
+import shutil
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -29,12 +32,17 @@ class Episode:
         self.task, self.sim, self.seed, self.duration = task, sim, seed, float(duration)
         if self.duration <= 0 or not np.isfinite(self.duration):
             raise ValueError(f"duration must be a positive number of seconds, got {duration}")
-        self.out = Path(out_dir) if out_dir else Path("runs") / f"{task}-seed{seed}-{time.strftime('%Y%m%d-%H%M%S')}"
-        self.out.mkdir(parents=True, exist_ok=True)
+        # the run writes into a staging folder beside its output folder and moves its files there at the end
+        # (:meth:`summary`), so that a run that fails leaves the output folder as it was
+        self.final = Path(out_dir) if out_dir else Path("runs") / f"{task}-seed{seed}-{time.strftime('%Y%m%d-%H%M%S')}"
+        self.final.parent.mkdir(parents=True, exist_ok=True)
+        self.out = Path(tempfile.mkdtemp(prefix=f".{self.final.name}.partial-", dir=self.final.parent))
         self.recorder = None
         if video:
             from aihgm.sim.video import VideoRecorder
 
+            Path(video).parent.mkdir(parents=True, exist_ok=True)
+            Path(video).touch()  # (an unwritable video path is an error now, not after the run)
             self.recorder = VideoRecorder(sim.model, video)
         self.fell_at: float | None = None
         self._step = int(round(sim.time / sim.dt))  # physics steps so far
@@ -79,7 +87,23 @@ class Episode:
             "world": self.sim.world.name, "joints_actuated": len(self.sim.joints), "encoder_noise_rad": self.sim.encoder_noise,
             "min_pelvis_height_m": round(float(self.min_pelvis_height), 4),
             **task_fields, **self.sim.mechanism_status(),
-            "video": str(video) if video else None, "out_dir": str(self.out),
+            "video": str(video) if video else None, "out_dir": str(self.final),
         }
         (self.out / "summary.json").write_text(json.dumps(summary, indent=2))
+        self._commit()
         return summary
+
+    def _commit(self) -> None:
+        """Move the staged files into the output folder, the summary last (each file replaced atomically; other
+        files there are left alone)."""
+        self.final.mkdir(parents=True, exist_ok=True)
+        staged = sorted(self.out.iterdir(), key=lambda f: f.name == "summary.json")
+        for f in staged:
+            os.replace(f, self.final / f.name)
+        self.out.rmdir()
+        self.out = self.final
+
+    def discard(self) -> None:
+        """Remove what a run that will not be summarised has staged."""
+        if self.out != self.final:
+            shutil.rmtree(self.out, ignore_errors=True)

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import shutil
 import sys
 import tempfile
 from pathlib import Path
@@ -59,7 +58,7 @@ def walk_run(seed: int, perturb, gait: str = DEFAULT_GAIT, target=(4.0, 0.0), du
     """A walk of ``aihgm run walk`` (the robot's model through the one runner), keeping nothing on disk."""
     task = Walk(target, gait=gait, stop_on_arrival=stop_on_arrival)
     return Runner(task, seed=seed, duration=duration, perturbations=perturb, lesions=lesions,
-                  out_dir=tempfile.mkdtemp(prefix="aihgm-trial-"))
+                  out_dir=Path(tempfile.gettempdir()) / "aihgm-trial")
 
 
 def walk_to(runner: Runner) -> tuple[bool, float | None, float | None, float]:
@@ -70,7 +69,7 @@ def walk_to(runner: Runner) -> tuple[bool, float | None, float | None, float]:
     """
     while runner.step():
         pass
-    shutil.rmtree(runner.episode.out, ignore_errors=True)
+    runner.episode.discard()
     task, sim = runner.task, runner.sim
     fell = runner.episode.fell_at
     error = float(np.hypot(*(sim.pelvis_position()[:2] - np.array(task.target))))
@@ -91,7 +90,7 @@ def trial(group: str, seed: int, gait: str = DEFAULT_GAIT, perturb: list[str] | 
                 here = runner.sim.pelvis_position()[:2] if runner.k == 0 else walker.state.pelvis[:2]
                 walker.set_target(*(here + rng.uniform(-1.0, 1.0, 2)))
             runner.step()
-        shutil.rmtree(runner.episode.out, ignore_errors=True)
+        runner.episode.discard()
         fell = runner.episode.fell_at
         return {"group": group, "seed": seed, "success": fell is None, "fell_at_s": fell, "steps": walker.steps_taken}
     target = random_target(seed) if group == "random_targets" else (4.0, 0.0)
