@@ -7,7 +7,7 @@ export MUJOCO_GL ?= egl
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(VENV)/bin/pip install --quiet --upgrade pip
-	$(VENV)/bin/pip install --quiet -e '.[test]'
+	$(VENV)/bin/pip install --progress-bar on -e '.[test]'
 	touch $@
 
 .PHONY: demo test

@@ -240,9 +240,11 @@ class Runner:
         """Step to the end; returns the summary. Interrupted (Ctrl-C), the run so far is summarised, marked
         ``interrupted``, and the interrupt goes on; a failure leaves nothing written."""
         try:
-            for _ in self.episode.progress():
-                if not self.step():
-                    break
+            with self.episode.progress() as bar:
+                while self.step():
+                    if self.k % 250 == 0:
+                        bar.update(250)
+                bar.update(bar.total - bar.n)  # (a task that ends early ends its bar at 100 %)
         except KeyboardInterrupt:
             self.summary(interrupted=True)
             raise

@@ -53,7 +53,8 @@ class Episode:
         self._render_time = 0.0
 
     def progress(self):
-        return tqdm(range(self.steps), desc=self.task, unit="step", file=sys.stderr, mininterval=1.0, leave=False,
+        """A progress bar on stderr for the run's steps (when stderr is a terminal)."""
+        return tqdm(total=self.steps, desc=self.task, unit="step", file=sys.stderr, mininterval=1.0, leave=False,
                     disable=not sys.stderr.isatty())
 
     def after_step(self) -> bool:
