@@ -84,6 +84,7 @@ class Episode:
             "fell": self.fell_at is not None, "fell_at_s": None if self.fell_at is None else round(self.fell_at, 4),
             "sim_time_s": round(self.sim.time, 4), "wall_time_s": round(wall, 3),
             "real_time_factor": round(self.sim.time / wall, 2) if wall > 0 else None,
+            "real_time_factor_counts": "the simulated loop only (not set-up, rendering, plots or video encoding)",
             "perturbations": [p.as_dict() for p in self.sim.world.perturbations],
             "world": self.sim.world.name, "joints_actuated": len(self.sim.joints), "encoder_noise_rad": self.sim.encoder_noise,
             "min_pelvis_height_m": round(float(self.min_pelvis_height), 4),
