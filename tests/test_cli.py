@@ -70,14 +70,14 @@ def test_ctrl_c_is_exit_130_with_the_run_so_far_kept_and_marked(tmp_path):
     import signal
     import time
 
-    proc = subprocess.Popen([sys.executable, "-m", "aihgm.cli", "run", "stand", "--duration", "120", "--out", str(tmp_path)],
+    proc = subprocess.Popen([sys.executable, "-m", "aihgm.cli", "run", "stand", "--duration", "600", "--out", str(tmp_path)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     time.sleep(8.0)  # imports and set-up, then the run
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130 and "interrupted" in err and "Traceback" not in err
     summary = json.loads((tmp_path / "summary.json").read_text())  # the run so far, kept and marked
-    assert summary["interrupted"] and 0 < summary["sim_time_s"] < 120
+    assert summary["interrupted"] and 0 < summary["sim_time_s"] < 600
 
 
 def test_a_failing_run_leaves_its_output_folder_as_it_was(tmp_path):
