@@ -93,7 +93,7 @@ def _roll_rate_rms(lesions, tmp_path):
 
 
 def test_a_40ms_descending_delay_makes_the_walk_oscillate(tmp_path):
-    """A 40 ms conduction delay on stability → joint: the pelvis rocks (measured: roll-rate RMS 0.14 → 0.23 rad/s)."""
+    """A 40 ms conduction delay on stability → joint: the pelvis rocks (measured: roll-rate RMS 0.14 → 0.25 rad/s)."""
     assert _roll_rate_rms(["delay:stability->joint=0.04"], tmp_path / "b") > 1.3 * _roll_rate_rms([], tmp_path / "a")
 
 
