@@ -71,7 +71,8 @@ def test_ctrl_c_is_exit_130_with_the_run_so_far_kept_and_marked(tmp_path):
     import time
 
     proc = subprocess.Popen([sys.executable, "-m", "aihgm.cli", "run", "stand", "--duration", "600", "--out", str(tmp_path)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))  # (xdist's workers ignore it)
     time.sleep(8.0)  # imports and set-up, then the run
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
