@@ -254,7 +254,7 @@ class Runner:
         return self.summary()
 
     def readouts(self) -> dict:
-        stability = {"time": np.array(self.stability_times), **self.stability.kalman.readouts()}
+        stability = {"time": np.array(self.stability_times), **self.stability.readouts()}
         return {JOINT: records.joint_series(self.joint, self.dt), STABILITY: stability, PLANNING: self.planning_log.series()}
 
     def summary(self, interrupted: bool = False) -> dict:

@@ -14,7 +14,9 @@ r"""The stability level's belief on the host, every 40 ms: what it sees, and its
 model (the matrices read from the model, so a lesion of a precision reaches it): predict under the pendulum with the
 ZMP the policy planned, correct with both modalities, and the read-outs of
 :mod:`aihgm.messages.level_gaussian` (free energy = complexity − accuracy, prediction errors raw and
-precision-weighted per modality). ``tests/robot/test_robot_runner.py`` checks it against the JAX level.
+precision-weighted per modality), the read-outs computed by the JAX level itself
+(:meth:`aihgm.messages.level_gaussian.GaussianLevel.readouts`, over the run at once). ``tests/robot/test_robot_runner.py``
+checks the filter against the JAX level.
 
 **What the legs' policy reads** is the base state the leg odometry senses (:meth:`StabilityBelief.update` returns it
 with the read-outs), not the pendulum's posterior. Measured on the walking table's obstacle condition (three 5 kg
@@ -27,18 +29,19 @@ makes a push surprising.
 from __future__ import annotations
 
 import dataclasses
-import math
 
+import jax
 import numpy as np
 
 from aihgm.components.locomotion import make_estimator
 from aihgm.components.locomotion.leg_ik import RobotKinematics, quat_wxyz_to_matrix
 from aihgm.components.locomotion.params import WalkParams
+from aihgm.messages import LevelOptions
+from aihgm.messages.level_gaussian import GaussianLevel
 from aihgm.model import HierarchicalModel
 from aihgm.robot.model import STABILITY
 
 GRAVITY_VECTOR = np.array([0.0, 0.0, -9.81])
-_LOG2PI = math.log(2.0 * math.pi)
 
 
 def _precision_matrix(precision, dim: int) -> np.ndarray:
@@ -94,8 +97,7 @@ class LinearGaussianLevel:
 
 class KalmanBelief:
     """The exact Kalman filter of a :class:`LinearGaussianLevel` over a fixed set of modalities. Each update keeps
-    its prior and posterior moments and the observations; :meth:`readouts` computes the free energy and the
-    prediction errors of every tick at once (the numbers of :meth:`~aihgm.messages.level_gaussian.GaussianLevel.readouts`)."""
+    its prior and posterior moments and the observations; :meth:`readouts` hands them to the JAX level's read-outs."""
 
     def __init__(self, level: LinearGaussianLevel, modalities: tuple[str, ...]):
         self.level, self.modalities = level, tuple(modalities)
@@ -131,30 +133,21 @@ class KalmanBelief:
         self.mean, self.cov = mean, cov
         self.history.append((m0, P0, mean, cov, np.array(y, float)))
 
-    def readouts(self) -> dict[str, np.ndarray]:
-        r"""Per tick: :math:`F = \mathrm{KL}[q \| N(m^-, P^-)] - \sum_m E_q \ln N(y_m; H_m z, \Pi_m^{-1})` (complexity
-        − accuracy, also per modality), the prediction errors :math:`y_m - H_m m^-` and :math:`\Pi_m (y_m - H_m m^-)`."""
+    def readouts(self, level: GaussianLevel) -> dict[str, np.ndarray]:
+        """Per tick, the read-outs of the JAX level ``level`` (:meth:`GaussianLevel.readouts`: free energy, its
+        complexity and accuracy, the prediction errors raw and precision-weighted per modality) on this filter's
+        priors, posteriors and observations, for the whole run in one ``vmap``."""
         if not self.history:
             return {}
         m0, P0, mu, S, y = (np.array(x) for x in zip(*self.history))
-        lv, d = self.level, mu.shape[1]
-        P0_inv = np.linalg.inv(P0)
-        diff = mu - m0
-        complexity = 0.5 * (np.einsum("tij,tji->t", P0_inv, S) + np.einsum("ti,tij,tj->t", diff, P0_inv, diff) - d
-                            + np.linalg.slogdet(P0)[1] - np.linalg.slogdet(S)[1])
-        out = {"complexity": complexity}
-        accuracy = np.zeros(len(mu))
-        for m, a, b in zip(self.modalities, self.rows[:-1], self.rows[1:]):
-            Hm, Pi = lv.H[m], lv.Pi[m]
-            e = y[:, a:b] - m0 @ Hm.T
-            post = y[:, a:b] - mu @ Hm.T
-            const = 0.5 * np.linalg.slogdet(Pi)[1] - 0.5 * Hm.shape[0] * _LOG2PI
-            acc = -0.5 * (np.einsum("ti,ij,tj->t", post, Pi, post) + np.einsum("ij,tjk,ik->t", Pi @ Hm, S, Hm)) + const
-            accuracy += acc
-            out[f"accuracy/{m}"] = acc
-            out[f"errors/{m}"], out[f"weighted_errors/{m}"] = e, e @ Pi.T
-        out["accuracy"] = accuracy
-        out["free_energy"] = complexity - accuracy
+        own = {m: y[:, a:b] for m, a, b in zip(self.modalities, self.rows[:-1], self.rows[1:])}
+        reads = jax.jit(jax.vmap(lambda prior, post, obs: level.readouts(prior, post, obs, None, {})))(
+            {"mean": m0, "cov": P0}, {"mean": mu, "cov": S}, own)
+        out = {key: np.asarray(reads[key], float) for key in ("free_energy", "complexity", "accuracy")}
+        for m in self.modalities:
+            out[f"accuracy/{m}"] = np.asarray(reads["accuracy_per_modality"][m], float)
+            out[f"errors/{m}"] = np.asarray(reads["errors"][m], float)
+            out[f"weighted_errors/{m}"] = np.asarray(reads["weighted_errors"][m], float)
         return out
 
 
@@ -178,6 +171,7 @@ class StabilityBelief:
     def __init__(self, model: HierarchicalModel, kinematics: RobotKinematics, start_xy, params: WalkParams | None = None):
         self.estimator = make_estimator(kinematics, params or WalkParams())
         self.kalman = KalmanBelief(LinearGaussianLevel.of(model, STABILITY, self.MODALITIES), self.MODALITIES)
+        self._level = GaussianLevel(model, model.index(STABILITY), LevelOptions())  # (its read-outs)
         self.start_xy = tuple(start_xy)
         self.state = None
         self._legs = np.zeros(self.kalman.level.B["legs"].shape[1])  # the legs' action as the transition reads it
@@ -207,6 +201,10 @@ class StabilityBelief:
         self.kalman.update({"legs": self._legs}, y)
         self.state = st
         return first, st
+
+    def readouts(self) -> dict[str, np.ndarray]:
+        """The run's read-outs per tick, by :mod:`aihgm.messages` (:meth:`KalmanBelief.readouts`)."""
+        return self.kalman.readouts(self._level)
 
     @property
     def com(self) -> np.ndarray:

@@ -150,7 +150,10 @@ def test_the_stability_levels_fast_form_equals_the_jax_kalman_level():
     for k in range(T):
         fast.update({"legs": legs[k - 1]} if k else {}, np.concatenate([odometry[k], acceleration[k]]))
         means.append(fast.mean.copy())
-    reads = fast.readouts()
+    from aihgm.messages import LevelOptions
+    from aihgm.messages.level_gaussian import GaussianLevel
+
+    reads = fast.readouts(GaussianLevel(alone, 0, LevelOptions()))  # the JAX level's read-outs on this filter's moments
     energies = reads["free_energy"]
     obs = {STABILITY: {"leg_odometry": odometry.astype(np.float32), "imu_acceleration": acceleration.astype(np.float32),
                        "legs": legs.astype(np.float32), "arms": np.zeros((T, 8), np.float32)}}
