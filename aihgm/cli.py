@@ -149,7 +149,7 @@ def build_parser() -> argparse.ArgumentParser:
         task.add_argument("--lesion", action="append", default=[], metavar="KIND:PATH[=VALUE]",
                           help="lesion of the robot's model, repeatable: KIND scale, cut, noise, replace or delay; "
                                f"PATH from `aihgm model paths {HIERARCHY}` (e.g. scale:joint/precision/encoders=0.01)")
-        task.add_argument("--out", default=None, help="output folder (default runs/TASK-seedN)")
+        task.add_argument("--out", default=None, help="output folder (default a new runs/TASK-seedN-YYYYmmdd-HHMMSS)")
         task.add_argument("--video", default=None, help="write an MP4 of the run (offscreen, MUJOCO_GL=egl)")
         task.add_argument("--json", action="store_true")
         module.add_arguments(task)

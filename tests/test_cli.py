@@ -15,6 +15,7 @@ def _json_stdout(*args):
 def test_bench_mpc_json_survives_the_qpoases_banner():
     report, stderr = _json_stdout("bench", "mpc", "--quick", "--json")
     assert report["aihgm"]["median_ms"] > 0 and report["naive_opti"]["median_ms"] > 0
+    assert "Online Active Set" not in stderr and "Copyright" not in stderr  # qpOASES's licence banner is silenced
     assert report["aihgm_bounded_casadi_qpoases"]["max_position_difference_m"] < 1e-6
 
 
@@ -91,3 +92,9 @@ def test_a_failing_run_leaves_its_output_folder_as_it_was(tmp_path):
     out = _cli("run", "reach", "--right", "3,0,0", "--out", str(tmp_path / "old"))
     assert out.returncode == 2 and (tmp_path / "old" / "summary.json").read_text() == "{}"
     assert not [p for p in tmp_path.iterdir() if ".partial-" in p.name]  # nothing staged is left behind
+
+
+def test_a_reach_outside_the_arms_workspace_is_refused_before_the_run_with_the_distance(tmp_path):
+    out = _cli("run", "reach", "--right", "0.9,-0.9,0.7", "--out", str(tmp_path / "far"))
+    assert out.returncode == 2 and not (tmp_path / "far").exists() and "Traceback" not in out.stderr
+    assert "outside the right arm's reachable workspace" in out.stderr and "0.46" in out.stderr

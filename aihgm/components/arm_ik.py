@@ -12,6 +12,11 @@ Hanafusa 1986; Wampler 1986) and a pull towards the nominal posture ``q0`` proje
 hand task (``J^+`` the Moore–Penrose pseudo-inverse), which resolves each arm's one redundant degree of freedom. Clipping is a projection onto the joint box, so limits hold at every iterate.
 An unreachable target yields the nearest configuration the iteration finds and ``reachable = False``.
 
+**The reachable workspace** (:meth:`HandIK.residuals`) is judged by the kinematics, not a box: the same iteration from
+the nominal posture and from ``WORKSPACE_STARTS`` spread over the joint box (a fixed Halton set, so the answer is
+reproducible), keeping each hand's smallest remaining error. A target whose residual exceeds a few millimetres lies
+outside what the arm, within its joint limits and with the torso where it is, can reach.
+
 The pelvis is the root frame (free flyer at identity); the torso joints are inputs (the current belief) unless
 ``use_torso_yaw`` lets the solver move torso yaw too (the conveyor task).
 """
@@ -27,6 +32,7 @@ from aihgm.body.pinocchio_model import joint_indices, load_pinocchio
 from aihgm.body.valkyrie_table import JOINTS, NOMINAL_POSE
 
 SIDES = ("right", "left")
+WORKSPACE_STARTS = 12  # joint-box starts, besides the nominal posture, of the workspace check
 ARM_JOINTS = {side: tuple(f"{side}{j}" for j in ("ShoulderPitch", "ShoulderRoll", "ShoulderYaw", "ElbowPitch")) for side in SIDES}
 TORSO_JOINTS = ("torsoYaw", "torsoPitch", "torsoRoll")
 
@@ -110,3 +116,30 @@ class HandIK:
         final = self.hand_positions(q_joints, torso)
         error = {side: float(np.linalg.norm(goal[side] - final[side])) for side in goal}
         return IKResult(self.joints, q_joints, error, bool(max(error.values()) < 1e-3), iteration)
+
+    def residuals(self, targets: dict[str, np.ndarray], torso: dict[str, float] | None = None) -> dict[str, float]:
+        """Per hand, the smallest palm position error (m) the IK reaches from the nominal posture and from
+        ``WORKSPACE_STARTS`` starts spread over the joint box: about zero inside the arm's reachable workspace, the
+        distance to its boundary outside it."""
+        best = {side: np.inf for side in targets}
+        for q_start in (self.nominal, *_halton_box(self.lower, self.upper, WORKSPACE_STARTS)):
+            result = self.solve(targets, torso, q_start)
+            best = {side: min(best[side], result.error_m[side]) for side in targets}
+            if max(best.values()) < self.tolerance:
+                break
+        return best
+
+
+def _halton_box(lower: np.ndarray, upper: np.ndarray, count: int) -> np.ndarray:
+    """``count`` points of the Halton sequence (Halton 1960) scaled to the box ``[lower, upper]``."""
+    primes = [2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37][:len(lower)]
+    points = np.empty((count, len(lower)))
+    for k in range(count):
+        for d, base in enumerate(primes):
+            f, r, i = 1.0, 0.0, k + 1
+            while i:
+                f /= base
+                r += f * (i % base)
+                i //= base
+            points[k, d] = r
+    return lower + points * (upper - lower)

@@ -37,6 +37,9 @@ problem; a start state outside the bounds is allowed and pulled back inside by t
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
+import os
 from collections import OrderedDict
 from dataclasses import dataclass
 
@@ -48,6 +51,22 @@ from aihgm.components.min_jerk import box_qp, interior_precision, min_jerk_gains
 
 _NAMES = ("position", "velocity", "acceleration")
 _ATOL = 1e-9  # SI units: a knot within this of a bound counts as on it
+
+
+@contextlib.contextmanager
+def _without_c_stdout():
+    """File descriptor 1 sent to /dev/null: the PyPI CasADi's qpOASES prints its licence banner on stdout each time a
+    solver is built, whatever its ``printLevel``."""
+    libc = ctypes.CDLL(None)
+    libc.fflush(None)
+    saved, null = os.dup(1), os.open(os.devnull, os.O_WRONLY)
+    os.dup2(null, 1)
+    try:
+        yield
+    finally:
+        libc.fflush(None)
+        os.dup2(saved, 1)
+        os.close(saved), os.close(null)
 
 
 @dataclass(frozen=True)
@@ -214,7 +233,9 @@ class MinimumJerkMPC:
                          "qpoases": {"printLevel": "none"},
                          "osqp": {"osqp": {"verbose": False, "eps_abs": 1e-10, "eps_rel": 1e-10, "max_iter": 100000}}
                          }.get(plugin, {}))
-            solver = grid.casadi[plugin] = ca.conic("min_jerk", plugin, {"h": H.sparsity(), "a": ca.Sparsity(0, lo.size)}, opts)
+            with _without_c_stdout():
+                solver = ca.conic("min_jerk", plugin, {"h": H.sparsity(), "a": ca.Sparsity(0, lo.size)}, opts)
+            grid.casadi[plugin] = solver
         res = solver(h=grid.H, g=np.zeros(lo.size), lbx=lo, ubx=hi, lba=ca.DM(0, 1), uba=ca.DM(0, 1))
         if not solver.stats().get("success", False):
             raise RuntimeError(f"CasADi {plugin} failed on the minimum-jerk QP: {solver.stats().get('return_status')}")

@@ -144,15 +144,15 @@ class Runner:
         self.world = build_world(task.world, list(perturbations))
         self.sim = sim = Simulator(self.world, seed=seed, pose=task.start_pose(seed))
         self.model = build_model(sim, task.command, self.lesions)
-        self.episode = Episode(task.name, sim, seed, task.duration(self.world) if duration is None else duration,
-                               out_dir, video)
         self.dt, self.period = sim.dt, STABILITY_PERIOD * sim.dt
-        self.joint = JointBelief(self.model, capacity=self.episode.steps)
-        self.reflex = ReflexArc(*reflex_parameters(self.model), self.dt)
         kinematics = RobotKinematics(sim.joints, task.payload_kg(sim))
         self.stability = StabilityBelief(self.model, kinematics, self.world.start[:2])
+        task.setup(sim, kinematics, self.stability.estimator)  # (may refuse the task: before anything is staged)
+        self.episode = Episode(task.name, sim, seed, task.duration(self.world) if duration is None else duration,
+                               out_dir, video)
+        self.joint = JointBelief(self.model, capacity=self.episode.steps)
+        self.reflex = ReflexArc(*reflex_parameters(self.model), self.dt)
         self._imu_rows = np.zeros((STABILITY_PERIOD - 1, 7))  # the pelvis IMU between ticks (accelerometer, orientation)
-        task.setup(sim, kinematics, self.stability.estimator)
         self.planning = PlanningBelief(self.model)
         self.up = MessageLine(_link(self.model, f"{JOINT}->{STABILITY}"), self.dt, seed)
         self.down = MessageLine(_link(self.model, f"{STABILITY}->{JOINT}"), self.dt, seed)

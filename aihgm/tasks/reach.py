@@ -22,6 +22,7 @@ from aihgm.sim.simulator import Simulator
 from aihgm.tasks.stand import Posture
 
 TOLERANCE_M, DEADLINE_S, REACH_TIME_S = 0.02, 3.0, 2.0
+REACHABLE_M = 0.005  # a target the arm's IK cannot bring the palm this close to is refused before the run
 SETTLE_S = 0.5  # the robot stands (arms at nominal) before the reach starts; times below count from the reach's start
 DEFAULT_TARGETS = {"right": (0.45, -0.25, 0.05), "left": (0.45, 0.25, 0.05)}
 
@@ -63,6 +64,21 @@ class Reach(Task):
         self.reacher = ArmReacher(planner=self.planner)
         self.arm_index = np.array([sim.joints.index(n) for n in self.reacher.joints])
         self.torso_index = {n: sim.joints.index(n) for n in TORSO_JOINTS}
+        self._check_reachable(sim)
+
+    def _check_reachable(self, sim) -> None:
+        """Refuse, before the run, a target outside the arm's reachable workspace (:meth:`HandIK.residuals`, torso
+        upright); a world-frame target is judged from the pose the robot starts in."""
+        given = {s: np.asarray(p, float) for s, p in self.given.items() if p is not None}
+        if not given:
+            return
+        if self.frame == "world":
+            given = {s: true_pelvis_frame(sim, p) for s, p in given.items()}
+        for side, residual in self.reacher.ik.residuals(given).items():
+            if residual > REACHABLE_M:
+                point = ",".join(f"{v:g}" for v in self.given[side])
+                raise ValueError(f"--{side} {point}: outside the {side} arm's reachable workspace ({self.frame} frame, torso "
+                                 f"upright): the nearest the palm can get is {residual:.3f} m away")
 
     def arms(self, prop, st, time):
         if time < SETTLE_S - 1e-9:
@@ -100,11 +116,11 @@ class Reach(Task):
         first_held = 0 if len(outside) == 0 else outside[-1] + 1  # from here on, both hands stay within tolerance
         reached_at = float(times[first_held]) if first_held < len(times) else None
         solve = np.array(reacher.log.solve_ms[1:] or [0.0])
-        target_ik = reacher.ik.solve({s: np.asarray(targets[s], float) for s in SIDES}, self.torso)
+        residuals = reacher.ik.residuals({s: np.asarray(targets[s], float) for s in SIDES}, self.torso)
         _plot(episode.out, times, hands, goal, np.array(self.arm_joints), reacher.joints, self.planner)
         return reached_at is not None and reached_at <= DEADLINE_S, dict(
             planner=self.planner, targets_pelvis_frame={s: [round(float(v), 4) for v in targets[s]] for s in SIDES},
-            target_reachable={s: bool(target_ik.error_m[s] < 1e-3) for s in SIDES},
+            target_reachable={s: bool(residuals[s] < REACHABLE_M) for s in SIDES},
             final_error_m={"right": round(float(errors[-1, 0]), 4), "left": round(float(errors[-1, 1]), 4)},
             reached_and_held_from_s=None if reached_at is None else round(reached_at, 3), reach_duration_s=REACH_TIME_S,
             peak_jerk_mps3={"measured": round(_peak_jerk(times, hands), 2),

@@ -102,3 +102,18 @@ def test_torso_yaw_extends_the_reach_for_the_conveyor():
     a, b = arms_only.solve(targets), with_torso.solve(targets)
     assert b.joints[0] == "torsoYaw" and b.q[0] < -0.2
     assert max(b.error_m.values()) < 0.25 * max(a.error_m.values())
+
+
+def test_the_workspace_check_finds_every_posture_in_the_joint_box_and_measures_what_lies_outside(ik, mujoco_hands):
+    """Hands put anywhere in the joint box by MuJoCo (also far from the nominal posture, where one IK start fails)
+    are inside the workspace; a point beyond the arm's length is outside by at least the excess."""
+    rng = np.random.default_rng(2)
+    for _ in range(10):
+        targets = mujoco_hands(ik.joints, rng.uniform(ik.lower, ik.upper))
+        assert max(ik.residuals(targets).values()) < 5e-3
+    shoulder = _right_shoulder(mujoco_hands.model)
+    hand_at_rest = mujoco_hands(ik.joints, np.zeros(len(ik.joints)))["right"]
+    far = shoulder + np.array([1.0, 0.0, 0.0])
+    residual = ik.residuals({"right": far})["right"]
+    assert residual >= 1.0 - 1.05 * np.linalg.norm(hand_at_rest - shoulder)
+    assert residual == pytest.approx(min(ik.solve({"right": far}).error_m["right"], residual), abs=1e-9)

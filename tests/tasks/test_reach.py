@@ -46,5 +46,5 @@ def test_world_frame_targets_and_bad_input(tmp_path):
     assert np.allclose(summary["targets_pelvis_frame"]["right"], truth, atol=0.01)
     with pytest.raises(ValueError, match="--right must be X,Y,Z"):
         run_task("reach", out_dir=str(tmp_path), extra={"right": "0.4,a,0"})
-    with pytest.raises(ValueError, match="outside the arm workspace"):
+    with pytest.raises(ValueError, match="outside the right arm.s reachable workspace"):
         run_task("reach", out_dir=str(tmp_path), extra={"right": "3,0,0"})
