@@ -1,12 +1,16 @@
 """``aihgm run reach --right X,Y,Z --left X,Y,Z``: both hands reach and hold targets while the robot stands.
 
 A configuration of the one runner (:mod:`aihgm.robot.runner`): the stability level's ``arms`` component is the
-minimum-jerk MPC with hand IK, its ``legs`` hold the nominal stance with gravity feedforward for the arms; the joint
-level (belief, impedance reflex) runs at 500 Hz. Targets are palm positions in the pelvis frame (x forward, y left,
-z up) by default; with ``--frame world`` they are converted once, when the reach starts, with the pelvis pose the
-stability level believes in (leg odometry and the IMU). IK and gravity compensation use the joint-state belief. The robot first stands for 0.5 s, then reaches. Success: both hands within 2 cm of their
-targets within 3 s of the reach's start and held there to the end, without a fall. Writes ``reach.png`` (hand paths in Cartesian space and the arm joint angles, like the seed's
-Fig. S5).
+minimum-jerk MPC with hand IK; its ``legs`` are the walker standing where the robot starts, whose DCM feedback keeps
+the centre of mass over the feet as the arms move it (a fixed posture tips over a forward reach) and whose
+whole-body feedforward carries the arms' weight; the joint level (belief, impedance reflex) runs at 500 Hz.
+
+Targets are palm positions in the pelvis frame (x forward, y left, z up) by default; with ``--frame world`` they are
+converted once, when the reach starts, with the pelvis pose the stability level believes in (leg odometry and the
+IMU). A target outside the arm's reachable workspace (multi-start IK, :meth:`HandIK.residuals`) is refused before
+the run. IK uses the joint-state belief. The robot first stands for 0.5 s, then reaches. Success: both hands within
+2 cm of their targets within 3 s of the reach's start and held there to the end, without a fall. Writes
+``reach.png`` (hand paths in Cartesian space and the arm joint angles, like the seed's Fig. S5).
 """
 
 from __future__ import annotations
@@ -14,12 +18,10 @@ from __future__ import annotations
 import numpy as np
 
 from aihgm.components.arm_ik import SIDES, TORSO_JOINTS
-from aihgm.components.gravity import GravityCompensation
+from aihgm.components.locomotion import WalkingController, WalkParams
 from aihgm.components.reaching import ArmReacher
-from aihgm.robot.model import STABILITY_PERIOD
-from aihgm.robot.runner import Task
+from aihgm.robot.runner import Command, Task
 from aihgm.sim.simulator import Simulator
-from aihgm.tasks.stand import Posture
 
 TOLERANCE_M, DEADLINE_S, REACH_TIME_S = 0.02, 3.0, 2.0
 REACHABLE_M = 0.005  # a target the arm's IK cannot bring the palm this close to is refused before the run
@@ -59,9 +61,10 @@ class Reach(Task):
 
     def setup(self, sim, kinematics, estimator):
         self.sim = sim
-        self.posture = Posture(sim.joints, STABILITY_PERIOD * sim.dt)
-        self.gravity = GravityCompensation(sim.joints)
-        self.reacher = ArmReacher(planner=self.planner)
+        # the legs: the walker standing where the robot starts (DCM feedback on the CoM, which the arms move)
+        self.walker = WalkingController(sim.joints, WalkParams(), start=sim.world.start, carrying=True, estimator=estimator)
+        self.walker.set_target(*sim.world.start[:2])
+        self.reacher = ArmReacher(dt=self.walker.p.period, planner=self.planner)
         self.arm_index = np.array([sim.joints.index(n) for n in self.reacher.joints])
         self.torso_index = {n: sim.joints.index(n) for n in TORSO_JOINTS}
         self._check_reachable(sim)
@@ -92,17 +95,19 @@ class Reach(Task):
             self.reacher.start(prop.q[self.arm_index], self.targets, REACH_TIME_S, torso, now=time)
         return self.reacher.update(time, torso)
 
+    def expected_contact(self):
+        return self.walker.expected_contact()
+
     def legs(self, prop, st, first, arms, time):
-        q = self.posture.q.copy()
-        tau = np.zeros(len(q))
-        tau[self.arm_index] = self.gravity.torques(prop.q, prop.pelvis_orientation)[self.arm_index]
+        walker = self.walker
         if arms is not None:
-            q[self.arm_index] = arms
+            walker.set_arms(dict(zip(self.reacher.joints, arms)))
             self.times.append(time - SETTLE_S)  # (ground truth of the hands, for the summary only)
             self.hands.append(np.concatenate([true_pelvis_frame(self.sim, self.sim.data.site(f"{s}_hand").xpos)
                                               for s in SIDES]))
             self.arm_joints.append(self.sim.joint_positions()[self.arm_index])
-        return self.posture.command(st, q=q, tau=tau)
+        cmd = walker.act(prop, st, first)
+        return Command(cmd.q, cmd.dq, cmd.tau, cmd.kd, walker.planned_zmp, cmd.period)
 
     def finish(self, sim, episode):
         if len(self.times) < 2:  # fell before the reach began

@@ -141,7 +141,7 @@ class Walk(Task):
         self._ticked = True
         com = self.sim.data.subtree_com[self.sim.model.body("pelvis").id]  # (ground truth, for the plot only)
         self.trace.append((time, *com[:2], *st.com[:2], *walker.c, *prop.q[self._hip], *cmd.q[self._hip]))
-        return Command(cmd.q, cmd.dq, cmd.tau, cmd.kd, _planned_zmp(walker), cmd.period)
+        return Command(cmd.q, cmd.dq, cmd.tau, cmd.kd, walker.planned_zmp, cmd.period)
 
     def after_step(self, sim) -> bool:
         if self._ticked:  # the walker changes only at its ticks: read it (and the pelvis path) after the step that ticked
@@ -180,12 +180,6 @@ class Walk(Task):
         sim = self.sim
         return {side: round(float(np.linalg.norm(true_pelvis_frame(sim, sim.data.site(f"{side}_hand").xpos) - target)), 4)
                 for side, target in self.hands.items()}
-
-
-def _planned_zmp(walker) -> np.ndarray:
-    """The ZMP the walker's preview controller plans now (its efference copy for the stability level)."""
-    preview = walker.pc if hasattr(walker, "pc") else walker.plan.pc
-    return np.asarray(preview.zmp, float).copy()
 
 
 def _plot(trace, episode) -> None:

@@ -48,3 +48,11 @@ def test_world_frame_targets_and_bad_input(tmp_path):
         run_task("reach", out_dir=str(tmp_path), extra={"right": "0.4,a,0"})
     with pytest.raises(ValueError, match="outside the right arm.s reachable workspace"):
         run_task("reach", out_dir=str(tmp_path), extra={"right": "3,0,0"})
+
+
+@pytest.mark.parametrize("right", ["0.6,-0.25,0.05", "0.4,-0.2,0.5"])
+def test_a_far_forward_reach_keeps_the_robot_up(tmp_path, right):
+    """Each of these tipped a fixed leg posture onto its toes (the arm moves the CoM forward; fell at 4.6 and 4.1 s):
+    the walker's DCM feedback at the legs keeps the CoM over the feet."""
+    summary = run_task("reach", out_dir=str(tmp_path), extra={"right": right})
+    assert summary["success"] and not summary["fell"] and summary["final_error_m"]["right"] < 0.01

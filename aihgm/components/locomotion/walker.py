@@ -21,6 +21,8 @@ target.
 
 from __future__ import annotations
 
+import numpy as np
+
 from aihgm.components.locomotion.catch import CaptureStepCatch, CatchPolicy
 from aihgm.components.locomotion.commander import JointCommand, WholeBodyCommander
 from aihgm.components.locomotion.estimator import BaseEstimator, make_estimator
@@ -124,6 +126,11 @@ class WalkingController:
     def c(self):
         """The CoM reference (x, y)."""
         return self.plan.c
+
+    @property
+    def planned_zmp(self) -> np.ndarray:
+        """The ZMP the preview controller plans now (the efference copy the stability level's pendulum predicts from)."""
+        return np.asarray(self.plan.pc.zmp, float).copy()
 
     @property
     def target(self):
