@@ -10,9 +10,13 @@ $(VENV)/.installed: pyproject.toml
 	$(VENV)/bin/pip install --progress-bar on -e '.[test]'
 	touch $@
 
-.PHONY: demo test
+.PHONY: demo test notebooks
 demo: $(VENV)/.installed
 	$(VENV)/bin/aihgm run walk --target 2.5,-0.5 --out runs/demo --video runs/demo/walk.mp4
 
 test: $(VENV)/.installed
 	$(VENV)/bin/python -m pytest -q -n 2
+
+notebooks: $(VENV)/.installed  # the tutorials in JupyterLab (the optional extra `notebooks`)
+	$(VENV)/bin/pip install --progress-bar on -e '.[test,notebooks]'
+	$(VENV)/bin/jupyter lab tutorials/

@@ -94,7 +94,8 @@ def test_a_failing_run_leaves_its_output_folder_as_it_was(tmp_path):
     assert not [p for p in tmp_path.iterdir() if ".partial-" in p.name]  # nothing staged is left behind
 
 
-def test_a_reach_outside_the_arms_workspace_is_refused_before_the_run_with_the_distance(tmp_path):
-    out = _cli("run", "reach", "--right", "0.9,-0.9,0.7", "--out", str(tmp_path / "far"))
-    assert out.returncode == 2 and not (tmp_path / "far").exists() and "Traceback" not in out.stderr
-    assert "outside the right arm's reachable workspace" in out.stderr and "0.46" in out.stderr
+def test_a_hand_target_outside_the_arms_workspace_is_refused_before_the_run_with_the_distance(tmp_path):
+    for task in ("reach", "walk"):
+        out = _cli("run", task, "--right", "0.9,-0.9,0.7", "--out", str(tmp_path / task))
+        assert out.returncode == 2 and not (tmp_path / task).exists() and "Traceback" not in out.stderr
+        assert "outside the right arm's reachable workspace" in out.stderr and "0.46" in out.stderr

@@ -18,6 +18,7 @@ from aihgm.sim.simulator import Simulator
 FALL_PELVIS_HEIGHT = 0.8  # m; below this (or tilted past FALL_TILT) the robot has fallen
 FALL_TILT = np.deg2rad(60.0)
 _UPRIGHT = float(np.cos(FALL_TILT))  # tilted past FALL_TILT: the pelvis z axis' vertical component below this
+MAX_DURATION_S = 3600.0  # simulated seconds in one run (its joint-level read-outs take ~0.7 GB at this length)
 
 
 def fallen(sim: Simulator) -> bool:
@@ -32,6 +33,9 @@ class Episode:
         self.task, self.sim, self.seed, self.duration = task, sim, seed, float(duration)
         if self.duration <= 0 or not np.isfinite(self.duration):
             raise ValueError(f"duration must be a positive number of seconds, got {duration}")
+        if self.duration > MAX_DURATION_S:
+            raise ValueError(f"duration {duration:g} s: at most {MAX_DURATION_S:g} s (a run keeps its per-step read-outs in "
+                             "memory; longer studies are many runs)")
         # the run writes into a staging folder beside its output folder and moves its files there at the end
         # (:meth:`summary`), so that a run that fails leaves the output folder as it was
         self.final = Path(out_dir) if out_dir else Path("runs") / f"{task}-seed{seed}-{time.strftime('%Y%m%d-%H%M%S')}"

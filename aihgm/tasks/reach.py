@@ -47,6 +47,18 @@ def true_pelvis_frame(sim: Simulator, point: np.ndarray) -> np.ndarray:
     return sim.data.xmat[pelvis].reshape(3, 3).T @ (point - sim.data.xpos[pelvis])
 
 
+def refuse_unreachable(ik, targets: dict, frame: str = "pelvis", given: dict | None = None) -> None:
+    """Refuse, before a run, a palm target (pelvis frame) outside the arm's reachable workspace with the torso upright
+    (:meth:`HandIK.residuals`), naming the option as given (``given``, in ``frame``) and the distance."""
+    if not targets:
+        return
+    for side, residual in ik.residuals(targets).items():
+        if residual > REACHABLE_M:
+            point = ",".join(f"{v:g}" for v in (given or targets)[side])
+            raise ValueError(f"--{side} {point}: outside the {side} arm's reachable workspace ({frame} frame, torso "
+                             f"upright): the nearest the palm can get is {residual:.3f} m away")
+
+
 class Reach(Task):
     """Both palms to ``right`` / ``left`` (X, Y, Z; None: the default target) after standing ``SETTLE_S``."""
 
@@ -70,18 +82,11 @@ class Reach(Task):
         self._check_reachable(sim)
 
     def _check_reachable(self, sim) -> None:
-        """Refuse, before the run, a target outside the arm's reachable workspace (:meth:`HandIK.residuals`, torso
-        upright); a world-frame target is judged from the pose the robot starts in."""
+        """A world-frame target is judged from the pose the robot starts in."""
         given = {s: np.asarray(p, float) for s, p in self.given.items() if p is not None}
-        if not given:
-            return
         if self.frame == "world":
             given = {s: true_pelvis_frame(sim, p) for s, p in given.items()}
-        for side, residual in self.reacher.ik.residuals(given).items():
-            if residual > REACHABLE_M:
-                point = ",".join(f"{v:g}" for v in self.given[side])
-                raise ValueError(f"--{side} {point}: outside the {side} arm's reachable workspace ({self.frame} frame, torso "
-                                 f"upright): the nearest the palm can get is {residual:.3f} m away")
+        refuse_unreachable(self.reacher.ik, given, self.frame, self.given)
 
     def arms(self, prop, st, time):
         if time < SETTLE_S - 1e-9:

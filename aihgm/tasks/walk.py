@@ -24,7 +24,7 @@ from aihgm.components.locomotion import WalkingController, WalkParams
 from aihgm.components.reaching import ArmReacher
 from aihgm.robot.model import ARM_JOINT_NAMES
 from aihgm.robot.runner import Command, Task
-from aihgm.tasks.reach import true_pelvis_frame
+from aihgm.tasks.reach import refuse_unreachable, true_pelvis_frame
 
 HAND_REACH_TIME = 2.0  # s for the arms to bring the hands to their targets while walking
 SUCCESS_RADIUS = 0.25  # m
@@ -117,6 +117,8 @@ class Walk(Task):
                                         carrying=bool(self.hands) or load > 0, estimator=estimator)
         self.walker.set_target(*self.target, self.heading)
         self.reacher = ArmReacher(dt=self.walker.p.period) if self.hands else None
+        if self.reacher is not None:
+            refuse_unreachable(self.reacher.ik, self.hands)
         self._hip = [sim.joints.index(n) for n in ("leftHipPitch", "rightHipPitch")]
         self._xy = sim.pelvis_position()[:2].tolist()
 
