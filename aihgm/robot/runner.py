@@ -42,6 +42,7 @@ from aihgm.robot.stability import StabilityBelief
 from aihgm.sim.simulator import Simulator
 from aihgm.tasks.episode import Episode
 from aihgm.worlds import build_world
+from aihgm.worlds.mechanisms import PelvisPush
 
 
 @dataclasses.dataclass
@@ -76,6 +77,11 @@ class Task:
     def payload_kg(self, sim: Simulator) -> float:
         """The carried load the robot's model knows of (the task picked it up)."""
         return 0.0
+
+    def push_window(self, world, duration: float) -> tuple[float, float]:
+        """The span (s) a push declared ``at=random`` is drawn from: after the first 0.5 s, ending 1.5 s before the
+        run does (a task may narrow it to its own activity, e.g. the walk)."""
+        return 0.5, max(0.5, duration - 1.5)
 
     def setup(self, sim: Simulator, kinematics: RobotKinematics, estimator) -> None:
         """Build the stateful policy components for ``sim``."""
@@ -128,6 +134,20 @@ class MessageLine:
         return out
 
 
+def _draw_push_times(world, window: tuple[float, float], seed: int) -> None:
+    """Each push declared ``at=random`` gets its time, uniform in ``window``, from the run's seed; the world's
+    declaration records the time drawn and the window."""
+    rng = np.random.default_rng([seed, 7_001])
+    pushes = iter(m for m in world.mechanisms if isinstance(m, PelvisPush))
+    for i, p in enumerate(world.perturbations):
+        if p.name != "push":
+            continue
+        push = next(pushes)
+        if p.options["at"] == "random":
+            push.start_time = round(float(rng.uniform(*window)), 3)
+            world.perturbations[i] = dataclasses.replace(p, options={**p.options, "at": push.start_time, "drawn_from_s": [round(float(v), 3) for v in window]})
+
+
 def build_model(sim: Simulator, command: str, lesions=()):
     """The robot's model for ``sim`` (its joints, its sensors' declared noise), lesions applied in order."""
     model = valkyrie_hierarchy(sim.joints, sim.dt, sim.sensor_noise, command=command)
@@ -142,14 +162,15 @@ class Runner:
                  lesions: list[Lesion] = (), out_dir=None, video=None):
         self.task, self.lesions = task, list(lesions)
         self.world = build_world(task.world, list(perturbations))
+        duration = task.duration(self.world) if duration is None else duration
+        _draw_push_times(self.world, task.push_window(self.world, duration), seed)
         self.sim = sim = Simulator(self.world, seed=seed, pose=task.start_pose(seed))
         self.model = build_model(sim, task.command, self.lesions)
         self.dt, self.period = sim.dt, STABILITY_PERIOD * sim.dt
         kinematics = RobotKinematics(sim.joints, task.payload_kg(sim))
         self.stability = StabilityBelief(self.model, kinematics, self.world.start[:2])
         task.setup(sim, kinematics, self.stability.estimator)  # (may refuse the task: before anything is staged)
-        self.episode = Episode(task.name, sim, seed, task.duration(self.world) if duration is None else duration,
-                               out_dir, video)
+        self.episode = Episode(task.name, sim, seed, duration, out_dir, video)
         self.joint = JointBelief(self.model, capacity=self.episode.steps)
         self.reflex = ReflexArc(*reflex_parameters(self.model), self.dt)
         self._imu_rows = np.zeros((STABILITY_PERIOD - 1, 7))  # the pelvis IMU between ticks (accelerometer, orientation)

@@ -107,6 +107,16 @@ class Walk(Task):
         x0, y0, _ = world.start
         return 10.0 + 3.0 * float(np.hypot(self.target[0] - x0, self.target[1] - y0)) + (0.0 if self.heading is None else 3.0)
 
+    def push_window(self, world, duration: float) -> tuple[float, float]:
+        """During the walk: from the first step's lift (``start_time`` after 0.5 s of standing) to when the gait's
+        nominal speed (its longest step per step period) reaches the target."""
+        x0, y0, _ = world.start
+        t = self.params.timing
+        speed = self.params.limits.max_forward / (t.ss_time + t.ds_time)
+        start = 0.5 + t.start_time
+        end = start + float(np.hypot(self.target[0] - x0, self.target[1] - y0)) / speed
+        return start, max(start, min(end, duration - 1.5))
+
     def payload_kg(self, sim) -> float:
         return declared_load(sim.world) if self.load_known else 0.0
 

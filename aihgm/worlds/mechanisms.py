@@ -105,7 +105,7 @@ class PelvisPush(Mechanism):
     """A declared push on the pelvis along its heading (``from_side`` = front pushes backwards), logged per step."""
 
     impulse_parameter: float
-    start_time: float = 2.0
+    start_time: float | None = 2.0  # (None: drawn by the runner, ``at=random``)
     from_side: str = "front"
     duration: float = 0.1
     body: str = "pelvis"
@@ -121,6 +121,8 @@ class PelvisPush(Mechanism):
         self._dt = float(model.opt.timestep)
 
     def update(self, model, data):
+        if self.start_time is None:
+            raise RuntimeError("push at=random: its time is drawn by the runner before the run (Runner)")
         force = push_force(data.time - self.start_time, self.impulse_parameter, self.duration)
         applied = data.xfrc_applied[self._body_id]  # declared perturbation, cleared when the push is over
         if force == 0.0:

@@ -3,7 +3,8 @@
     obstacles              three free 5 kg boxes, 0.25 m cubes with cardboard friction 0.5, in the robot's path
                            (in front of the door in ``box-door``)
     push=J[,from=S][,at=T] the seed's pelvis push with impulse parameter J N·s (impulse 2J/3), from the
-                           front/back/left/right, starting at T s
+                           front/back/left/right, starting at T s (``at=random``: a time drawn uniformly from the
+                           task's push window, :meth:`aihgm.robot.runner.Task.push_window`, by the run's seed)
     incline=DEG            an up-then-down ramp of two planks pitched ±DEG
     glass=MU               a 2 mm low-friction plate (default MU 0.3) in the path
     amputate=right|left    the foot removed: the shank stump touches the ground
@@ -98,7 +99,11 @@ def parse_perturbation(text: str) -> Perturbation:
         side = options.pop("from", "front")
         if side not in PelvisPush.DIRECTIONS:
             raise ValueError(f"perturbation 'push': from={side!r}; choose one of {', '.join(PelvisPush.DIRECTIONS)}")
-        at = _number("push at", options.pop("at", None), 2.0)
+        at = options.pop("at", None)
+        if at != "random":  # (``at=random``: the runner draws the time during the task from the run's seed)
+            at = _number("push at", at, 2.0)
+            if at < 0:
+                raise ValueError(f"perturbation 'push': at={at:g} must be a time >= 0 s, or random")
         if options:
             raise ValueError(f"perturbation 'push': unknown options {sorted(options)}; known: from, at")
         return Perturbation("push", impulse, {"from": side, "at": at})
@@ -245,5 +250,6 @@ def apply_to_spec(spec: mujoco.MjSpec, layout: Layout, perturbations: list[Pertu
         elif p.name == "glass":
             add_glass(spec, layout, float(p.value))
         elif p.name == "push":
-            mechanisms.append(PelvisPush(float(p.value), start_time=p.options["at"], from_side=p.options["from"]))
+            at = p.options["at"]
+            mechanisms.append(PelvisPush(float(p.value), start_time=None if at == "random" else at, from_side=p.options["from"]))
     return mechanisms

@@ -164,3 +164,25 @@ def test_the_stability_levels_fast_form_equals_the_jax_kalman_level():
     np.testing.assert_allclose(energies[2:], np.asarray(records[STABILITY]["free_energy"])[2:], rtol=1e-4, atol=1e-3)
     for m in StabilityBelief.MODALITIES:
         np.testing.assert_allclose(reads[f"errors/{m}"][3:], np.asarray(records[STABILITY]["errors"][m])[3:], atol=1e-4)
+
+
+def test_a_push_at_random_is_drawn_during_the_walk_from_the_runs_seed_and_declared():
+    from aihgm.robot.runner import Runner
+    from aihgm.tasks.walk import Walk
+    from aihgm.worlds.mechanisms import PelvisPush
+
+    def drawn(seed):
+        runner = Runner(Walk((4.0, 0.0)), seed=seed, perturbations=["push=100,from=left,at=random"], out_dir=False)
+        declared = runner.world.perturbations[0].options
+        push = next(m for m in runner.world.mechanisms if isinstance(m, PelvisPush))
+        assert push.start_time == declared["at"]  # the push happens when the declaration says
+        return declared["at"], declared["drawn_from_s"]
+
+    times = [drawn(seed) for seed in (0, 0, 1, 2, 3)]
+    (first, window), (again, _) = times[:2]
+    assert first == again and len({t for t, _ in times}) == 4  # the seed decides, and seeds differ
+    start, end = window
+    assert start == 1.0 and 8.0 < end < 8.2  # from the first step's lift to the fast gait's arrival at 4 m
+    assert all(start <= t <= end for t, _ in times)
+    with pytest.raises(ValueError, match="at=-1 must be a time >= 0 s, or random"):
+        Runner(Walk((4.0, 0.0)), perturbations=["push=100,at=-1"], out_dir=False)
