@@ -14,13 +14,14 @@ from dataclasses import replace
 import numpy as np
 
 from aihgm.components.locomotion import gait
-from aihgm.components.locomotion.com_plan import dcm_offset
+from aihgm.components.locomotion.com_plan import clip_to_polygon, convex_hull, dcm_offset
 from aihgm.components.locomotion.footsteps import next_footstep, other, rot, wrap
 from aihgm.components.locomotion.impulse import ImpulseObserver
-from aihgm.components.locomotion.leg_ik import plane_height
+from aihgm.components.locomotion.leg_ik import SIDES, plane_height
 from aihgm.components.locomotion.params import WalkParams
 from aihgm.components.locomotion.preview import GRAVITY
 from aihgm.components.locomotion.sole import SOLE_MAX, SOLE_MIN, sole_cop
+from aihgm.components.locomotion.step_qp import choose_step, reach_regions
 
 
 def estimated_dcm(st, w: float, height: float, mass: float, est=None) -> np.ndarray:
@@ -78,6 +79,8 @@ class CaptureStepCatch(CatchPolicy):
         self.recovering = False
         self.stump, self.foot_sides = plan.stump, plan.foot_sides
         self.impulse = ImpulseObserver(mass, params.period, params.catch.impulse_window, params.catch.impulse)
+        self.standing_swing: gait.Step | None = None  # the standing step while it swings (:meth:`adapt_standing_step`)
+        self.standing_lift_time = 0.0
 
     @property
     def catching(self) -> bool:
@@ -92,6 +95,11 @@ class CaptureStepCatch(CatchPolicy):
         if captured and plan.steps[0].t_lift <= plan.time:
             self.amputee_capture(st)
         self.observe_impulse(prop, st)
+        if self.standing_swing is not None and self.adapt_standing_step(prop, st):
+            return
+        if ct.standing_margin is not None and plan.mode == "stand" and not self.stump:
+            self.standing_step(prop, st)
+            return
         if ct.enabled and plan.mode == "walk" and plan.steps and not captured:
             w = np.sqrt(GRAVITY / plan.com_height)
             err = self.dcm(st, w, momentum=ct.trigger_momentum) - plan.reference_dcm(w)
@@ -182,6 +190,93 @@ class CaptureStepCatch(CatchPolicy):
         new = gait.retarget(step, t, end, t + T, p.timing.swing_height, p.timing.lift_fraction)
         self.recoveries += 1
         plan.catch_step(step, new, ct.steps)
+
+    def standing_step(self, prop, st) -> None:
+        """Standing, a step once the estimated DCM ξ leaves the feet's support polygon by ``standing_margin``: the
+        step QP (:meth:`_qp_step`) for each foot as the swing foot, the cheaper one stepping; then every tick of its
+        swing (:meth:`adapt_standing_step`) the QP again on the new DCM. The other foot closes beside it (quick steps)
+        and the robot stands there (its target moves there)."""
+        p, plan = self.p, self.plan
+        ct, t = p.catch, plan.time
+        w = np.sqrt(GRAVITY / plan.com_height)
+        xi = self.dcm(st, w, momentum=ct.momentum)
+        corners = np.array([[SOLE_MIN[0], SOLE_MIN[1]], [SOLE_MAX[0], SOLE_MIN[1]], [SOLE_MAX[0], SOLE_MAX[1]],
+                            [SOLE_MIN[0], SOLE_MAX[1]]])
+        polygon = convex_hull(np.concatenate([plan.feet[s][:2] + corners @ rot(plan.feet[s][3]).T for s in SIDES]))
+        if np.hypot(*(clip_to_polygon(xi, polygon) - xi)) <= ct.standing_margin:
+            return
+        t_min, t_nom, t_max = ct.standing_time
+        choices = {side: self._qp_step(side, xi, w, (t_min, t_max), t_nom) for side in SIDES}
+        side = min(choices, key=lambda s: choices[s][0].cost)
+        choice, end = choices[side]
+        stance = other(side)
+        lift = t + ct.standing_lift
+        step = gait.Step(side, plan.feet[side].copy(), end, plan.stance_zmp(plan.feet, stance), lift, lift + choice.time,
+                         normal_start=plan.ground_normal(side), normal_end=plan.ground_normal(stance))
+        self.recoveries += 1
+        self.recovering = True
+        plan.pc.reset(st.com[:2], st.com_velocity[:2])
+        plan.mode = "walk"
+        self._commit_standing_step(step, step, choice, xi)
+
+    def adapt_standing_step(self, prop, st) -> bool:
+        """A tick of the standing step's swing: the QP again on the current DCM, about the stance sole's measured CoP
+        (``cop_weight`` of the way from the planned ZMP), landing between ``standing_time``'s minimum less the time
+        gone and the planned landing plus 0.1 s; False once the step has landed or is about to (the walking catch then
+        takes over)."""
+        p, plan = self.p, self.plan
+        ct, t = p.catch, plan.time
+        step = self.standing_swing
+        if not (plan.mode == "walk" and plan.steps and plan.steps[0] is step and step.t_land - t > 0.1):
+            self.standing_swing = None
+            return False
+        w = np.sqrt(GRAVITY / plan.com_height)
+        xi = self.dcm(st, w, momentum=ct.momentum)
+        start = max(t, step.t_lift)  # the ZMP is on the stance foot from the lift on
+        xi_lift = xi if t >= step.t_lift else step.stance + (xi - step.stance) * np.exp(w * (step.t_lift - t))
+        cop = self.measured_cop(prop, st, other(step.side)) if t >= step.t_lift else None
+        gone = start - self.standing_lift_time
+        t_range = (max(0.1, ct.standing_time[0] - gone), max(0.1, step.t_land - start + 0.1))
+        choice, end = self._qp_step(step.side, xi_lift, w, t_range, step.t_land - start, cop)
+        new = gait.retarget(step, t, end, start + choice.time, p.timing.swing_height, p.timing.lift_fraction)
+        self._commit_standing_step(step, new, choice, xi)
+        return True
+
+    def _qp_step(self, side: str, xi, w: float, t_range, t_nom: float, cop=None):
+        """The step QP (:func:`.step_qp.choose_step`) for ``side`` swinging, in the stance foot's frame: the ZMP u0 its
+        planned stance ZMP (moved ``cop_weight`` toward a measured ``cop``), the foothold nominally where the foot
+        stands, the DCM at touchdown level with the new foothold and half way back across to the stance foot, over its
+        own side and, with ``cross``, the crossing regions. Returns (the choice, its foothold in the world)."""
+        plan, ct = self.plan, self.p.catch
+        f = plan.feet[other(side)]
+        R, sgn = rot(f[3]), (1.0 if side == "left" else -1.0)
+        u0 = plan.stance_zmp(plan.feet, other(side))
+        if cop is not None:
+            u0 = u0 + ct.cop_weight * (cop - u0)
+        u_nom = R.T @ (plan.feet[side][:2] - f[:2])
+        regions = reach_regions(sgn, ct.reach_forward, ct.reach_backward, ct.reach_width_min, ct.reach_width_max,
+                                ct.cross, ct.cross_clearance)
+        choice = choose_step(R.T @ (np.asarray(xi, float) - f[:2]), R.T @ (u0 - f[:2]), u_nom,
+                             np.array([0.0, -u_nom[1] / 2]), t_nom, w, t_range, regions)
+        end = plan.feet[side].copy()
+        end[:2] = f[:2] + R @ choice.location
+        return choice, end
+
+    def _commit_standing_step(self, step: gait.Step, new: gait.Step, choice, xi) -> None:
+        """``new`` replaces the standing step ``step``; the other foot then closes beside it, where the robot stands."""
+        plan, ct = self.plan, self.p.catch
+        if step is new:
+            self.standing_lift_time = new.t_lift
+        self.standing_swing = new
+        self.last_recovery = dict(t=plan.time, side=new.side, T=choice.time, xi=np.round(xi, 3), new=new.end[:2].round(3),
+                                  region=choice.region, standing=True)
+        if plan.released is step:
+            plan.released = new
+        plan.steps = [new]  # one step; then it stands on the stance it stepped to (and steps again if it must)
+        feet = {**plan.feet, new.side: new.end}
+        plan.target = plan.rest_zmp(feet)
+        plan.final_planned = True
+        plan.knots = gait.zmp_knots(plan.time, plan.zmp_now(), plan.steps, plan.target, self.p.timing.end_time)
 
     def measured_cop(self, prop, st, side: str) -> np.ndarray | None:
         """A loaded sole's measured CoP (foot F/T, clipped to the sole) in the world's horizontal plane, else None."""

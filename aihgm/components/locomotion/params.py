@@ -136,6 +136,16 @@ class CatchConfig:
     reach_backward: float = 0.40  # m
     reach_width_min: float = 0.17  # m, no leg crossing
     reach_width_max: float = 0.45  # m
+    # standing (the planner's "stand"): a step when the estimated DCM lies ``standing_margin`` outside the feet's
+    # support polygon (None: off), its foot, foothold and timing by the step QP (:mod:`.step_qp`) over both feet,
+    # landing ``standing_time`` (min, nominal, max) s from now, lifting ``standing_lift`` s from now (the ZMP onto the
+    # stance foot); a crossing step may land up to ``cross`` m past the stance foot's centre line, ``cross_clearance``
+    # in front of or behind it (0: none)
+    standing_margin: float | None = None  # m
+    standing_time: tuple = (0.3, 0.45, 0.8)  # s
+    standing_lift: float = 0.04  # s
+    cross: float = 0.0  # m
+    cross_clearance: float = 0.25  # m
 
 
 @dataclass(frozen=True)
