@@ -45,7 +45,8 @@ def test_version_and_the_benchmarks_listed():
 
 
 def test_exit_codes_a_fall_is_1_with_its_summary_and_bad_input_is_2_with_nothing_written(tmp_path):
-    out = _cli("run", "stand", "--duration", "3", "--perturb", "amputate=right", "--out", str(tmp_path / "fell"), "--json")
+    out = _cli("run", "stand", "--duration", "3", "--perturb", "amputate=right", "--legs", "posture", "--out",
+               str(tmp_path / "fell"), "--json")
     assert out.returncode == 1 and json.loads(out.stdout)["fell"] and (tmp_path / "fell" / "summary.json").exists()
     out = _cli("run", "walk", "--target", "1e9,0", "--out", str(tmp_path / "far"))
     assert out.returncode == 2 and "at most 50 m" in out.stderr and not (tmp_path / "far").exists()

@@ -18,10 +18,10 @@ from __future__ import annotations
 import numpy as np
 
 from aihgm.components.arm_ik import SIDES, TORSO_JOINTS
-from aihgm.components.locomotion import WalkingController, WalkParams
 from aihgm.components.reaching import ArmReacher
-from aihgm.robot.runner import Command, Task
+from aihgm.robot.runner import Task
 from aihgm.sim.simulator import Simulator
+from aihgm.tasks.stand import standing_walker, walker_command
 
 TOLERANCE_M, DEADLINE_S, REACH_TIME_S = 0.02, 3.0, 2.0
 REACHABLE_M = 0.005  # a target the arm's IK cannot bring the palm this close to is refused before the run
@@ -73,9 +73,7 @@ class Reach(Task):
 
     def setup(self, sim, kinematics, estimator):
         self.sim = sim
-        # the legs: the walker standing where the robot starts (DCM feedback on the CoM, which the arms move)
-        self.walker = WalkingController(sim.joints, WalkParams(), start=sim.world.start, carrying=True, estimator=estimator)
-        self.walker.set_target(*sim.world.start[:2])
+        self.walker = standing_walker(sim, estimator, carrying=True)  # (its DCM feedback: the arms move the CoM)
         self.reacher = ArmReacher(dt=self.walker.p.period, planner=self.planner)
         self.arm_index = np.array([sim.joints.index(n) for n in self.reacher.joints])
         self.torso_index = {n: sim.joints.index(n) for n in TORSO_JOINTS}
@@ -111,8 +109,7 @@ class Reach(Task):
             self.hands.append(np.concatenate([true_pelvis_frame(self.sim, self.sim.data.site(f"{s}_hand").xpos)
                                               for s in SIDES]))
             self.arm_joints.append(self.sim.joint_positions()[self.arm_index])
-        cmd = walker.act(prop, st, first)
-        return Command(cmd.q, cmd.dq, cmd.tau, cmd.kd, walker.planned_zmp, cmd.period)
+        return walker_command(walker, prop, st, first)
 
     def finish(self, sim, episode):
         if len(self.times) < 2:  # fell before the reach began

@@ -60,7 +60,9 @@ def test_the_papers_push_raises_the_stability_levels_free_energy(tmp_path, side)
 
 
 def _standing_sway(lesions, tmp_path):
-    runner = Runner(Stand(), seed=0, duration=4.0, lesions=[parse(x) for x in lesions], out_dir=str(tmp_path))
+    """On the reflex arc alone (``legs="posture"``): with the walker's balance the stability level compensates, and
+    the lateral sway grows by 5 % only (measured 0.277 → 0.291 mm)."""
+    runner = Runner(Stand(legs="posture"), seed=0, duration=4.0, lesions=[parse(x) for x in lesions], out_dir=str(tmp_path))
     pelvis = runner.sim.model.body("pelvis").id
     com = []
     while runner.step():

@@ -26,14 +26,26 @@ def test_same_seed_same_numbers(tmp_path):
     assert a["min_pelvis_height_m"] == b["min_pelvis_height_m"]
 
 
-def test_amputated_robot_runs_and_reports_its_fall(tmp_path):
-    # Measured: standing on one foot and a stump under the joint level alone, the robot falls within 3 s, while
-    # its intact twin stands; the summary must say so (the stability level's balance is what would save it).
-    amputated = run_task("stand", seed=0, duration=5.0, perturbations=["amputate=right"], out_dir=str(tmp_path / "a"))
-    intact = run_task("stand", seed=0, duration=5.0, out_dir=str(tmp_path / "b"))
-    assert amputated["joints_actuated"] == 22 and amputated["perturbations"] == [{"name": "amputate", "value": "right"}]
-    assert amputated["fell"] and amputated["fell_at_s"] < 3.0 and not amputated["success"]
-    assert not intact["fell"] and intact["success"]
+def test_amputated_robot_falls_on_the_reflex_arc_alone_and_stands_on_the_walkers_balance(tmp_path):
+    # Measured: on one foot and a stump the joint level alone (--legs posture) falls within 3 s; the walker's balance
+    # (the default legs) keeps it standing 5 s. The summary says which.
+    reflex = run_task("stand", seed=0, duration=5.0, perturbations=["amputate=right"], out_dir=str(tmp_path / "a"),
+                      extra={"legs": "posture"})
+    balanced = run_task("stand", seed=0, duration=5.0, perturbations=["amputate=right"], out_dir=str(tmp_path / "b"))
+    assert reflex["joints_actuated"] == 22 and reflex["perturbations"] == [{"name": "amputate", "value": "right"}]
+    assert reflex["fell"] and reflex["fell_at_s"] < 3.0 and not reflex["success"] and reflex["legs"] == "posture"
+    assert not balanced["fell"] and balanced["success"] and balanced["legs"] == "walker"
+
+
+@pytest.mark.parametrize("side", ["front", "back"])
+def test_a_standing_robot_pushed_steps_and_stands_again(tmp_path, side):
+    """The paper's push (66.7 N·s) at a phase where its DCM leaves the feet (seed 103: at 0.80 s): the walker on the
+    reflex arc alone falls; the standing capture step catches it in one step, and it stands."""
+    push = [f"push=100,from={side},at=random"]
+    reflex = run_task("stand", seed=103, duration=5.0, perturbations=push, out_dir=str(tmp_path / "a"), extra={"legs": "posture"})
+    stepped = run_task("stand", seed=103, duration=5.0, perturbations=push, out_dir=str(tmp_path / "b"))
+    assert reflex["fell"] and reflex["perturbations"][0]["at"] == stepped["perturbations"][0]["at"]
+    assert stepped["success"] and stepped["steps"] >= 1
 
 
 def test_cli_json_is_one_object_on_stdout(tmp_path):
