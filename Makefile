@@ -19,4 +19,4 @@ test: $(VENV)/.installed
 
 notebooks: $(VENV)/.installed  # the tutorials in JupyterLab (the optional extra `notebooks`)
 	$(VENV)/bin/pip install --progress-bar on -e '.[test,notebooks]'
-	$(VENV)/bin/jupyter lab tutorials/
+	$(VENV)/bin/jupyter lab tutorials/ $(if $(filter 0,$(shell id -u)),--allow-root)

@@ -11,6 +11,8 @@ holds the nominal pose instead, without balance: the reflex arc alone. Success: 
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from aihgm.body.valkyrie_table import NOMINAL_POSE
@@ -23,10 +25,15 @@ from aihgm.robot.runner import Command, Task
 MIN_PELVIS_HEIGHT = 1.0  # m
 
 
+STANDING_STEP_MARGIN = 0.0  # m: a step as soon as the estimated DCM leaves the feet's support polygon
+
+
 def standing_walker(sim, estimator, params: WalkParams | None = None, carrying: bool = False) -> WalkingController:
-    """The walker with its target where the robot starts: it stands, balances and steps when pushed."""
-    walker = WalkingController(sim.joints, params or WalkParams(), start=sim.world.start, carrying=carrying,
-                               estimator=estimator)
+    """The walker with its target where the robot starts: it stands, balances and steps when pushed (its catch's
+    ``standing_margin``)."""
+    params = params or WalkParams()
+    params = replace(params, catch=replace(params.catch, standing_margin=STANDING_STEP_MARGIN))
+    walker = WalkingController(sim.joints, params, start=sim.world.start, carrying=carrying, estimator=estimator)
     walker.set_target(*sim.world.start[:2])
     return walker
 

@@ -141,7 +141,7 @@ class CatchConfig:
     # landing ``standing_time`` (min, nominal, max) s from now, lifting ``standing_lift`` s from now (the ZMP onto the
     # stance foot); a crossing step may land up to ``cross`` m past the stance foot's centre line, ``cross_clearance``
     # in front of or behind it (0: none)
-    standing_margin: float | None = 0.0  # m
+    standing_margin: float | None = None  # m (the standing tasks' walker: 0)
     standing_time: tuple = (0.3, 0.45, 0.8)  # s
     standing_lift: float = 0.04  # s
     cross: float = 0.0  # m
