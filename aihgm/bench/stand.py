@@ -9,11 +9,13 @@ alternate in ``BLOCKS`` blocks, so that a host busy for part of the run slows th
 
 from __future__ import annotations
 
+import sys
 import tempfile
 import time
 
 import mujoco
 import numpy as np
+from tqdm import tqdm
 
 from aihgm.body.valkyrie_table import NOMINAL_POSE
 from aihgm.sim.simulator import Simulator
@@ -35,7 +37,7 @@ def run(quick: bool = False) -> dict:
     wall = {"raw_mj_step": 0.0, "python_pd": 0.0, "stand_loop": 0.0}
     with tempfile.TemporaryDirectory(prefix="aihgm-bench-") as out:
         runner = Runner(Stand(), duration=steps * dt, out_dir=out)
-        for block in np.array_split(np.arange(steps), BLOCKS):
+        for block in tqdm(np.array_split(np.arange(steps), BLOCKS), desc="bench stand", unit="block", file=sys.stderr):
             t0 = time.perf_counter()
             for _ in block:
                 mujoco.mj_step(raw.model, raw.data)

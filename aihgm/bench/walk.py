@@ -15,11 +15,13 @@ import os
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
+import sys
 import tempfile
 import time
 
 import mujoco
 import numpy as np
+from tqdm import tqdm
 
 BLOCKS = 20  # raw stepping and the walking run alternate in this many blocks
 
@@ -40,7 +42,7 @@ def run(quick: bool = False) -> dict:
         raw.qpos[:], raw.qvel[:] = data.qpos, data.qvel
         mujoco.mj_forward(model, raw)
         raw_wall = walk_wall = 0.0
-        for block in np.array_split(np.arange(steps), BLOCKS):  # interleaved, so a busy host slows both alike
+        for block in tqdm(np.array_split(np.arange(steps), BLOCKS), desc="bench walk", unit="block", file=sys.stderr):  # interleaved, so a busy host slows both alike
             t0 = time.perf_counter()
             for _ in block:
                 mujoco.mj_step(model, raw)
