@@ -145,7 +145,8 @@ def _draw_push_times(world, window: tuple[float, float], seed: int) -> None:
         push = next(pushes)
         if p.options["at"] == "random":
             push.start_time = round(float(rng.uniform(*window)), 3)
-            world.perturbations[i] = dataclasses.replace(p, options={**p.options, "at": push.start_time, "drawn_from_s": [round(float(v), 3) for v in window]})
+            drawn = {"at": push.start_time, "drawn_from_s": [round(float(v), 3) for v in window]}
+            world.perturbations[i] = dataclasses.replace(p, options={**p.options, **drawn})
 
 
 def build_model(sim: Simulator, command: str, lesions=()):

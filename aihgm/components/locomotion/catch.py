@@ -194,8 +194,8 @@ class CaptureStepCatch(CatchPolicy):
     def standing_step(self, prop, st) -> None:
         """Standing, a step once the estimated DCM ξ leaves the feet's support polygon by ``standing_margin``: the
         step QP (:meth:`_qp_step`) for each foot as the swing foot, the cheaper one stepping; then every tick of its
-        swing (:meth:`adapt_standing_step`) the QP again on the new DCM. The other foot closes beside it (quick steps)
-        and the robot stands there (its target moves there)."""
+        swing (:meth:`adapt_standing_step`) the QP again on the new DCM. One step: then the robot stands on the stance
+        it stepped to (its target moves there), and steps again if the DCM leaves that stance too."""
         p, plan = self.p, self.plan
         ct, t = p.catch, plan.time
         w = np.sqrt(GRAVITY / plan.com_height)
@@ -263,8 +263,8 @@ class CaptureStepCatch(CatchPolicy):
         return choice, end
 
     def _commit_standing_step(self, step: gait.Step, new: gait.Step, choice, xi) -> None:
-        """``new`` replaces the standing step ``step``; the other foot then closes beside it, where the robot stands."""
-        plan, ct = self.plan, self.p.catch
+        """``new`` replaces the standing step ``step``, the plan's only step; the ZMP then rests on the new stance."""
+        plan = self.plan
         if step is new:
             self.standing_lift_time = new.t_lift
         self.standing_swing = new
@@ -272,7 +272,7 @@ class CaptureStepCatch(CatchPolicy):
                                   region=choice.region, standing=True)
         if plan.released is step:
             plan.released = new
-        plan.steps = [new]  # one step; then it stands on the stance it stepped to (and steps again if it must)
+        plan.steps = [new]
         feet = {**plan.feet, new.side: new.end}
         plan.target = plan.rest_zmp(feet)
         plan.final_planned = True
