@@ -51,7 +51,10 @@ def test_exit_codes_a_fall_is_1_with_its_summary_and_bad_input_is_2_with_nothing
     out = _cli("run", "walk", "--target", "1e9,0", "--out", str(tmp_path / "far"))
     assert out.returncode == 2 and "at most 50 m" in out.stderr and not (tmp_path / "far").exists()
     out = _cli("run", "stand", "--duration", "0.2", "--out", "/proc/aihgm-cannot-write")
-    assert out.returncode == 2 and "cannot write" in out.stderr and "Traceback" not in out.stderr
+    assert out.returncode == 2 and "cannot write '/proc/aihgm-cannot-write'" in out.stderr and "Traceback" not in out.stderr
+    (tmp_path / "a-file").write_text("")
+    out = _cli("run", "stand", "--duration", "0.2", "--out", str(tmp_path / "a-file" / "sub"))
+    assert out.returncode == 2 and f"{tmp_path / 'a-file'} is not a folder" in out.stderr and "Traceback" not in out.stderr
 
 
 def test_video_without_mujoco_gl_set_and_runs_that_do_not_overwrite_each_other(tmp_path):
@@ -60,6 +63,7 @@ def test_video_without_mujoco_gl_set_and_runs_that_do_not_overwrite_each_other(t
     env = {k: v for k, v in os.environ.items() if k != "MUJOCO_GL"}
     out = _cli("run", "stand", "--duration", "0.2", "--video", "stand.mp4", cwd=tmp_path, env=env)
     assert out.returncode == 0, out.stderr
+    assert "Warning" not in out.stderr, out.stderr  # (nothing for a user to worry about)
     assert (tmp_path / "stand.mp4").stat().st_size > 0
     import time
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import time
+import warnings
 from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")
@@ -50,5 +51,7 @@ class VideoRecorder:
         import imageio.v2 as imageio
 
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        imageio.mimwrite(self.path, self.frames, fps=self.fps, codec="libx264", quality=7, macro_block_size=16)
+        with warnings.catch_warnings():  # (ffmpeg is started by fork + exec: JAX's warning about fork does not apply)
+            warnings.filterwarnings("ignore", message=r"os\.fork\(\) was called", category=RuntimeWarning)
+            imageio.mimwrite(self.path, self.frames, fps=self.fps, codec="libx264", quality=7, macro_block_size=16)
         return self.path

@@ -39,8 +39,13 @@ class Episode:
         # the run writes into a staging folder beside its output folder and moves its files there at the end
         # (:meth:`summary`), so that a run that fails leaves the output folder as it was
         self.final = Path(out_dir) if out_dir else Path("runs") / f"{task}-seed{seed}-{time.strftime('%Y%m%d-%H%M%S')}"
-        self.final.parent.mkdir(parents=True, exist_ok=True)
-        self.out = Path(tempfile.mkdtemp(prefix=f".{self.final.name}.partial-", dir=self.final.parent))
+        try:
+            self.final.parent.mkdir(parents=True, exist_ok=True)
+            self.out = Path(tempfile.mkdtemp(prefix=f".{self.final.name}.partial-", dir=self.final.parent))
+        except OSError as error:  # named for the folder asked for, not the staging folder beside it
+            blocker = next((p for p in self.final.parents if p.exists() and not p.is_dir()), None)
+            reason = f"{blocker} is not a folder" if blocker else (error.strerror or str(error))
+            raise OSError(error.errno, reason, str(self.final)) from None
         self.recorder = None
         if video:
             from aihgm.sim.video import VideoRecorder
