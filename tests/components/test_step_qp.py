@@ -66,3 +66,15 @@ def test_a_push_toward_the_stance_side_takes_a_crossing_step_when_it_may():
 def test_bad_timing_is_named():
     with pytest.raises(ValueError, match="T_min <= T_max"):
         solve_step(nominal_dcm(), U0, U_NOM, B_NOM, T_NOM, OMEGA, (1.0, 0.5), LEFT[0])
+
+
+def test_the_nearest_reachable_foothold_is_the_plain_clip_without_crossing_and_may_cross_with_it():
+    from aihgm.components.locomotion.step_qp import nearest_in_regions
+
+    own = reach_regions(+1.0, forward=0.55, backward=0.4, width_min=0.17, width_max=0.45)
+    wanted = np.array([0.35, -0.1])  # the left foot wanted right of the stance foot, ahead of it
+    assert np.allclose(nearest_in_regions(wanted, own), [0.35, 0.17])  # against the inner limit
+    crossing = reach_regions(+1.0, 0.55, 0.4, 0.17, 0.45, cross=0.1, cross_clearance=0.25)
+    assert np.allclose(nearest_in_regions(wanted, crossing), [0.35, -0.1])  # in front of the stance foot, crossed
+    assert np.allclose(nearest_in_regions(np.array([0.05, 0.05]), crossing), [0.05, 0.17])  # beside it: not crossed
+    assert np.allclose(nearest_in_regions(np.array([0.6, 0.3]), own), [0.55, 0.3])

@@ -21,7 +21,7 @@ from aihgm.components.locomotion.leg_ik import SIDES, plane_height
 from aihgm.components.locomotion.params import WalkParams
 from aihgm.components.locomotion.preview import GRAVITY
 from aihgm.components.locomotion.sole import SOLE_MAX, SOLE_MIN, sole_cop
-from aihgm.components.locomotion.step_qp import choose_step, reach_regions
+from aihgm.components.locomotion.step_qp import choose_step, nearest_in_regions, reach_regions
 
 
 def estimated_dcm(st, w: float, height: float, mass: float, est=None) -> np.ndarray:
@@ -169,9 +169,10 @@ class CaptureStepCatch(CatchPolicy):
         if ct.min_lead:  # ξ_T leads the foothold by at least d along the stance heading
             e = R[:, 0]
             target = target - max(0.0, ct.min_lead - e @ (xi_T - target)) * e
-        local = R.T @ (target - f[:2])
-        local[0] = np.clip(local[0], -ct.reach_backward, ct.reach_forward)
-        local[1] = sgn * np.clip(sgn * local[1], ct.reach_width_min, ct.reach_width_max)
+        # the nearest foothold the leg reaches (with ``cross``, a crossing step in front of or behind the stance foot)
+        local = nearest_in_regions(R.T @ (target - f[:2]), reach_regions(
+            sgn, ct.reach_forward, ct.reach_backward, ct.reach_width_min, ct.reach_width_max, ct.cross, ct.cross_clearance,
+            ct.cross_behind))
         end = step.end.copy()
         end[:2] = f[:2] + rot(f[3]) @ local
         if ct.clip_turn and ct.max_turn:  # the catch turns no more than ``max_turn``
@@ -307,9 +308,10 @@ class CaptureStepCatch(CatchPolicy):
             hold = plan.foothold(stance)
             nominal = next_footstep(hold, *plan.goal(hold, p.limits))[0].xy
             target = nominal + R @ (np.array([a.capture_sagittal, 1.0]) * (R.T @ (target - nominal)))
-        local = R.T @ (target - f[:2])
-        local[0] = np.clip(local[0], -ct.reach_backward, ct.reach_forward)
-        local[1] = sgn * np.clip(sgn * local[1], ct.reach_width_min, ct.reach_width_max)
+        # the nearest foothold the leg reaches (with ``cross``, a crossing step in front of or behind the stance foot)
+        local = nearest_in_regions(R.T @ (target - f[:2]), reach_regions(
+            sgn, ct.reach_forward, ct.reach_backward, ct.reach_width_min, ct.reach_width_max, ct.cross, ct.cross_clearance,
+            ct.cross_behind))
         end = step.end.copy()
         end[:2] = f[:2] + R @ local
         new = replace(step, end=end)  # the same swing (its lift and height profile), its foothold moved

@@ -144,8 +144,10 @@ class CatchConfig:
     standing_margin: float | None = None  # m (the standing tasks' walker: 0)
     standing_time: tuple = (0.3, 0.45, 0.8)  # s
     standing_lift: float = 0.04  # s
-    cross: float = 0.0  # m
+    cross: float = 0.0  # m (also the walking catch's re-aimed step: 0.1 m took sideways pushes from 4/20 to 11/20 at
+    # random phases but the table's obstacles to 7/10 and its push from the front to 8/10, walk_notes.md)
     cross_clearance: float = 0.25  # m
+    cross_behind: bool = True  # ... or only in front of it (False)
 
 
 @dataclass(frozen=True)

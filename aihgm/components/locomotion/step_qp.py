@@ -93,17 +93,18 @@ def solve_step(xi: np.ndarray, u0: np.ndarray, u_nom: np.ndarray, b_nom: np.ndar
 
 
 def reach_regions(side_sign: float, forward: float, backward: float, width_min: float, width_max: float,
-                  cross: float = 0.0, cross_clearance: float = 0.0) -> list[tuple[np.ndarray, np.ndarray]]:
+                  cross: float = 0.0, cross_clearance: float = 0.0, behind: bool = True) -> list[tuple[np.ndarray, np.ndarray]]:
     """The swing foot's reach as boxes in the stance foot's frame: its own side (``side_sign`` +1 for the left
     foot swinging, −1 for the right) at ``width_min`` … ``width_max`` from the stance foot; with ``cross`` > 0 also
-    two crossing boxes, up to ``cross`` past the stance foot's centre line, in front of or behind it by at least
-    ``cross_clearance`` (the feet must not collide)."""
+    crossing boxes, up to ``cross`` past the stance foot's centre line, in front of or (``behind``) behind it by at
+    least ``cross_clearance`` (the feet must not collide)."""
     own = np.sort(side_sign * np.array([width_min, width_max]))
     regions = [(np.array([-backward, own[0]]), np.array([forward, own[1]]))]
     if cross > 0:
         lateral = np.sort(side_sign * np.array([-cross, width_min]))
         regions.append((np.array([cross_clearance, lateral[0]]), np.array([forward, lateral[1]])))
-        regions.append((np.array([-backward, lateral[0]]), np.array([-cross_clearance, lateral[1]])))
+        if behind:
+            regions.append((np.array([-backward, lateral[0]]), np.array([-cross_clearance, lateral[1]])))
     return regions
 
 
@@ -111,3 +112,10 @@ def choose_step(xi, u0, u_nom, b_nom, t_nom: float, omega: float, t_range, regio
     """The cheapest step over the reach ``regions`` (:func:`reach_regions`): :func:`solve_step` in each."""
     choices = [solve_step(xi, u0, u_nom, b_nom, t_nom, omega, t_range, box, weights, k) for k, box in enumerate(regions)]
     return min(choices, key=lambda c: c.cost)
+
+
+def nearest_in_regions(point, regions) -> np.ndarray:
+    """The point of the union of boxes ``regions`` (:func:`reach_regions`) nearest to ``point``: each box's clip, the
+    nearest kept (with one box, the plain clip)."""
+    candidates = [np.clip(np.asarray(point, float), lo, hi) for lo, hi in regions]
+    return min(candidates, key=lambda c: float(np.sum((c - point) ** 2)))
