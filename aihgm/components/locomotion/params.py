@@ -349,6 +349,6 @@ class WalkParams:
             swing=replace(p.swing, yaw_lift=0.0, block_no_later=True, block_inertia=4.0),
             slope=replace(p.slope, limit_phase=0.3, ss_time=0.70),
             catch=replace(p.catch, trigger_momentum=True, min_lead=0.10, capture_omega=0.8, max_forward=0.40,
-                          clip_turn=True, ds_land_lead=0.02, ds_land_catch_only=True),
+                          clip_turn=True, ds_land_lead=0.02, ds_land_catch_only=True, push_wait=0.0),  # (push_wait 0: walk_notes.md)
             commander=replace(p.commander, dcm_feedback_momentum=True, pelvis_yaw_lift=0.0),
             carrying=replace(p.carrying, max_forward=0.35))
