@@ -24,6 +24,10 @@ from aihgm.components.locomotion.sole import SOLE_MAX, SOLE_MIN, sole_cop
 from aihgm.components.locomotion.step_qp import choose_step, nearest_in_regions, reach_regions
 
 
+_SOLE_CORNERS = np.array([[SOLE_MIN[0], SOLE_MIN[1]], [SOLE_MAX[0], SOLE_MIN[1]], [SOLE_MAX[0], SOLE_MAX[1]],
+                          [SOLE_MIN[0], SOLE_MAX[1]]])  # a sole's outline about its centre (its frame)
+
+
 def estimated_dcm(st, w: float, height: float, mass: float, est=None) -> np.ndarray:
     """The estimated DCM ξ = c + ċ/ω; with an estimator ``est`` the CoM velocity that the centroidal angular momentum
     L borrows is given back, ξ + (L_y, −L_x) / (m h ω) (L from the estimator's last configuration and velocity)."""
@@ -170,9 +174,7 @@ class CaptureStepCatch(CatchPolicy):
             e = R[:, 0]
             target = target - max(0.0, ct.min_lead - e @ (xi_T - target)) * e
         # the nearest foothold the leg reaches (with ``cross``, a crossing step in front of or behind the stance foot)
-        local = nearest_in_regions(R.T @ (target - f[:2]), reach_regions(
-            sgn, ct.reach_forward, ct.reach_backward, ct.reach_width_min, ct.reach_width_max, ct.cross, ct.cross_clearance,
-            ct.cross_behind))
+        local = nearest_in_regions(R.T @ (target - f[:2]), self.reach(sgn))
         end = step.end.copy()
         end[:2] = f[:2] + rot(f[3]) @ local
         if ct.clip_turn and ct.max_turn:  # the catch turns no more than ``max_turn``
@@ -192,6 +194,12 @@ class CaptureStepCatch(CatchPolicy):
         self.recoveries += 1
         plan.catch_step(step, new, ct.steps)
 
+    def reach(self, side_sign: float) -> list:
+        """The swing foot's reach boxes in the stance foot's frame (:func:`.step_qp.reach_regions` of ``catch``)."""
+        ct = self.p.catch
+        return reach_regions(side_sign, ct.reach_forward, ct.reach_backward, ct.reach_width_min, ct.reach_width_max,
+                             ct.cross, ct.cross_clearance, ct.cross_behind)
+
     def standing_step(self, prop, st) -> None:
         """Standing, a step once the estimated DCM ξ leaves the feet's support polygon by ``standing_margin``: the
         step QP (:meth:`_qp_step`) for each foot as the swing foot, the cheaper one stepping; then every tick of its
@@ -201,9 +209,7 @@ class CaptureStepCatch(CatchPolicy):
         ct, t = p.catch, plan.time
         w = np.sqrt(GRAVITY / plan.com_height)
         xi = self.dcm(st, w, momentum=ct.momentum)
-        corners = np.array([[SOLE_MIN[0], SOLE_MIN[1]], [SOLE_MAX[0], SOLE_MIN[1]], [SOLE_MAX[0], SOLE_MAX[1]],
-                            [SOLE_MIN[0], SOLE_MAX[1]]])
-        polygon = convex_hull(np.concatenate([plan.feet[s][:2] + corners @ rot(plan.feet[s][3]).T for s in SIDES]))
+        polygon = convex_hull(np.concatenate([plan.feet[s][:2] + _SOLE_CORNERS @ rot(plan.feet[s][3]).T for s in SIDES]))
         if np.hypot(*(clip_to_polygon(xi, polygon) - xi)) <= ct.standing_margin:
             return
         t_min, t_nom, t_max = ct.standing_time
@@ -255,10 +261,8 @@ class CaptureStepCatch(CatchPolicy):
         if cop is not None:
             u0 = u0 + ct.cop_weight * (cop - u0)
         u_nom = R.T @ (plan.feet[side][:2] - f[:2])
-        regions = reach_regions(sgn, ct.reach_forward, ct.reach_backward, ct.reach_width_min, ct.reach_width_max,
-                                ct.cross, ct.cross_clearance)
         choice = choose_step(R.T @ (np.asarray(xi, float) - f[:2]), R.T @ (u0 - f[:2]), u_nom,
-                             np.array([0.0, -u_nom[1] / 2]), t_nom, w, t_range, regions)
+                             np.array([0.0, -u_nom[1] / 2]), t_nom, w, t_range, self.reach(sgn))
         end = plan.feet[side].copy()
         end[:2] = f[:2] + R @ choice.location
         return choice, end
@@ -309,9 +313,7 @@ class CaptureStepCatch(CatchPolicy):
             nominal = next_footstep(hold, *plan.goal(hold, p.limits))[0].xy
             target = nominal + R @ (np.array([a.capture_sagittal, 1.0]) * (R.T @ (target - nominal)))
         # the nearest foothold the leg reaches (with ``cross``, a crossing step in front of or behind the stance foot)
-        local = nearest_in_regions(R.T @ (target - f[:2]), reach_regions(
-            sgn, ct.reach_forward, ct.reach_backward, ct.reach_width_min, ct.reach_width_max, ct.cross, ct.cross_clearance,
-            ct.cross_behind))
+        local = nearest_in_regions(R.T @ (target - f[:2]), self.reach(sgn))
         end = step.end.copy()
         end[:2] = f[:2] + R @ local
         new = replace(step, end=end)  # the same swing (its lift and height profile), its foothold moved
