@@ -179,15 +179,15 @@ class CategoricalLevel:
 
     # -- action --------------------------------------------------------------------------------------------------
     def _setup_planner(self):
+        """Policies over the level's actions. An action may control several factors (one sub-goal that moves the
+        robot and the box): its policies are enumerated once per action, then written into the column of every
+        factor it controls, so ``B_f[..., u]`` of each of them reads the same ``u``."""
         lv, opts = self.level, self.options
-        self.controls = {}  # action -> factor index it controls
+        self.controls = {}  # action -> the factor indices it controls
         for f in self.order:
             cond = lv.transitions[f]
             if cond.control is not None and cond.control in lv.action_factors:
-                if cond.control in self.controls:
-                    raise ModelSpecificationError(
-                        f"level '{lv.name}', action '{cond.control}': controls two factors; planning needs one each")
-                self.controls[cond.control] = self.order.index(f)
+                self.controls.setdefault(cond.control, []).append(self.order.index(f))
         want = opts.planner
         if want not in ("auto", "efe", "policy"):
             raise ValueError(f"level '{lv.name}': planner must be 'auto', 'efe' or 'policy', not {want!r}")
@@ -200,9 +200,15 @@ class CategoricalLevel:
                 if extra:
                     raise ModelSpecificationError(f"level '{lv.name}', factor '{f}': planning needs transitions on states only")
             self.num_controls = [1] * len(self.order)
-            for a, f in self.controls.items():
-                self.num_controls[f] = lv.action_factors[a].n
-            self.policies = jnp.asarray(_efe.construct_policies(self.num_controls, opts.policy_len))
+            for a, factors in self.controls.items():
+                for f in factors:
+                    self.num_controls[f] = lv.action_factors[a].n
+            names = list(self.controls)
+            per_action = _efe.construct_policies([lv.action_factors[a].n for a in names], opts.policy_len)
+            policies = np.zeros(per_action.shape[:2] + (len(self.order),), np.int32)
+            for j, a in enumerate(names):
+                policies[:, :, self.controls[a]] = per_action[:, :, j:j + 1]
+            self.policies = jnp.asarray(policies)
             self.B_deps = [tuple(self.order.index(d) for d in lv.transitions[f].dependencies) for f in self.order]
             self.C = [jnp.asarray(lv.preferences.get(m, np.zeros(a.shape[0])), FLOAT) for m, a in zip(self.own, self.A)]
         for a in lv.actions:
@@ -237,9 +243,9 @@ class CategoricalLevel:
             else:
                 chosen = _action.sample_action(q_pi, self.policies, self.num_controls, opts.action_selection, opts.alpha, key)
             marg = _action.action_marginals(q_pi, self.policies, self.num_controls)
-            for a, f in self.controls.items():
-                actions[a] = jnp.asarray(chosen[f], jnp.int32)
-                probs[a] = marg[f].astype(FLOAT)
+            for a, factors in self.controls.items():  # (an action's factors share its value: read the first)
+                actions[a] = jnp.asarray(chosen[factors[0]], jnp.int32)
+                probs[a] = marg[factors[0]].astype(FLOAT)
             extras = {"q_pi": q_pi.astype(FLOAT), "neg_efe": neg_efe.astype(FLOAT)}
         env = dict(post)
         env.update(context)

@@ -221,10 +221,11 @@ def planning_level(commands: tuple[str, ...] = COMMANDS, command: str = "stand")
 
 
 def valkyrie_hierarchy(joints: tuple[str, ...] | None = None, dt: float = 0.002, noise: SensorNoise | None = None,
-                       command: str = "stand", com_height: float = COM_HEIGHT) -> HierarchicalModel:
+                       command: str = "stand", com_height: float = COM_HEIGHT, planning: Level | None = None) -> HierarchicalModel:
     """The three-level model of Valkyrie for ``joints`` (default: all 23; an amputee has fewer) at physics step
     ``dt``, its sensory precisions from ``noise`` (default: :class:`~aihgm.sim.sensors.SensorNoise`), the planning
-    level holding ``command``."""
+    level holding ``command``, or a task's own planning level ``planning`` (its action ``goal`` goes down to the
+    stability level: e.g. :func:`aihgm.robot.box_door_plan.box_door_planning_level`)."""
     from aihgm.body import JOINT_NAMES
 
     joints = tuple(JOINT_NAMES if joints is None else joints)
@@ -236,7 +237,7 @@ def valkyrie_hierarchy(joints: tuple[str, ...] | None = None, dt: float = 0.002,
     n = len(joints)
     joint = joint_level(joints, dt, noise)
     stability = stability_level(n, dt * STABILITY_PERIOD, noise, com_height)
-    planning = planning_level(COMMANDS, command)
+    planning = planning_level(COMMANDS, command) if planning is None else planning
     down = Descending(STABILITY, JOINT, fn=lambda a: {k: v for k, v in split_legs(a["legs"], n).items() if k != "zmp_plan"},
                       outputs=[Continuous(k, n) for k in ("q_set", "dq_set", "tau_ff", "kd")])
     up = Ascending(JOINT, STABILITY, "joint_state", LinearGaussianLikelihood({"x": np.eye(2 * n)}, precision=1e6))

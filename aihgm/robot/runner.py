@@ -70,6 +70,14 @@ class Task:
     def start_pose(self, seed: int) -> dict[str, float] | None:
         return None
 
+    def planning_level(self):
+        """The task's own planning level (None: the level that holds ``command``)."""
+        return None
+
+    def planning(self, model, seed: int):
+        """The planning level's belief and policy on the host: ``update()`` each 2 s returns its read-outs."""
+        return PlanningBelief(model)
+
     def duration(self, world) -> float:
         """Simulated seconds when the command line gives none."""
         return self.default_duration
@@ -149,9 +157,10 @@ def _draw_push_times(world, window: tuple[float, float], seed: int) -> None:
             world.perturbations[i] = dataclasses.replace(p, options={**p.options, **drawn})
 
 
-def build_model(sim: Simulator, command: str, lesions=()):
-    """The robot's model for ``sim`` (its joints, its sensors' declared noise), lesions applied in order."""
-    model = valkyrie_hierarchy(sim.joints, sim.dt, sim.sensor_noise, command=command)
+def build_model(sim: Simulator, command: str, lesions=(), planning=None):
+    """The robot's model for ``sim`` (its joints, its sensors' declared noise; a task's own planning level), lesions
+    applied in order."""
+    model = valkyrie_hierarchy(sim.joints, sim.dt, sim.sensor_noise, command=command, planning=planning)
     return apply(model, lesions)
 
 
@@ -166,7 +175,7 @@ class Runner:
         duration = task.duration(self.world) if duration is None else duration
         _draw_push_times(self.world, task.push_window(self.world, duration), seed)
         self.sim = sim = Simulator(self.world, seed=seed, pose=task.start_pose(seed))
-        self.model = build_model(sim, task.command, self.lesions)
+        self.model = build_model(sim, task.command, self.lesions, task.planning_level())
         self.dt, self.period = sim.dt, STABILITY_PERIOD * sim.dt
         kinematics = RobotKinematics(sim.joints, task.payload_kg(sim))
         self.stability = StabilityBelief(self.model, kinematics, self.world.start[:2])
@@ -175,7 +184,7 @@ class Runner:
         self.joint = JointBelief(self.model, capacity=self.episode.steps)
         self.reflex = ReflexArc(*reflex_parameters(self.model), self.dt)
         self._imu_rows = np.zeros((STABILITY_PERIOD - 1, 7))  # the pelvis IMU between ticks (accelerometer, orientation)
-        self.planning = PlanningBelief(self.model)
+        self.planning = task.planning(self.model, seed)
         self.up = MessageLine(_link(self.model, f"{JOINT}->{STABILITY}"), self.dt, seed)
         self.down = MessageLine(_link(self.model, f"{STABILITY}->{JOINT}"), self.dt, seed)
         self.stability_times, self.planning_log = [], records.TickLog()

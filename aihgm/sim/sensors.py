@@ -36,7 +36,9 @@ class SensorNoise:
       0.005 rad/s white (a noise density of a few hundredths of °/s/√Hz over a ~250 Hz band) and 0.002 rad/s bias
       (a residual bias of ~0.1 °/s); accelerometer 0.02 m/s² white and 0.02 m/s² bias (about 2 mg each);
     - foot force/torque cells, typical of six-axis strain-gauge F/T sensors of the ankle's size: force 1 N white
-      and 2 N bias (the zero drifting between tares), torque 0.05 N·m white and 0.1 N·m bias.
+      and 2 N bias (the zero drifting between tares), torque 0.05 N·m white and 0.1 N·m bias;
+    - vision (the head's stereo camera, :meth:`Simulator.see`): an object's position in the world, 0.01 m white per
+      axis, unbiased (a depth camera's error at 1–2 m; the tasks' objects are seen, never read from the simulator).
 
     The torso IMU has the same noise model as the pelvis IMU, with its own biases. ``noise=SIGMA`` on a world
     scales all of them (see :func:`aihgm.worlds.perturbations.declared_sensor_noise`).
@@ -56,6 +58,7 @@ class SensorNoise:
     force_bias: float = 2.0
     torque: float = 0.05  # N·m
     torque_bias: float = 0.1
+    vision: float = 0.01  # m
 
     def __post_init__(self):
         for f in dataclasses.fields(self):

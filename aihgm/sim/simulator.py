@@ -125,6 +125,7 @@ class Simulator:
         names = ["pelvis_imu:gyro", "torso_imu:orientation", "torso_imu:gyro"]
         names += [f"{s}_foot_ft:{kind}" for s in self.sides for kind in ("force", "torque")]
         self._other_sensors = [self._sensor[name] for name in names]  # (their slices, in the noise's order)
+        self._vision_rng = np.random.default_rng([seed, 4])
 
     @property
     def encoder_noise(self) -> float:
@@ -165,6 +166,15 @@ class Simulator:
             base[2] += depth + 0.001
             mujoco.mj_forward(self.model, self.data)
 
+    def place_object(self, joint: str, position) -> None:
+        """Put a free object (its free joint ``joint``) at ``position`` before the run starts: a task's initial
+        condition, refused once the simulation has begun."""
+        if self.data.time > 0:
+            raise RuntimeError(f"place_object({joint!r}): only before the run starts (t = {self.data.time:.3f} s)")
+        adr = self.model.joint(joint).qposadr[0]
+        self.data.qpos[adr:adr + 3] = position
+        mujoco.mj_forward(self.model, self.data)
+
     def _robot_penetration(self) -> float:
         """Deepest overlap (m) between a robot geom and anything else, from the current contacts."""
         root = self.model.body_rootid[self.model.geom_bodyid]
@@ -184,6 +194,18 @@ class Simulator:
             return self.data.sensordata[self._sensor[name]].copy()
         except KeyError:
             raise KeyError(f"no sensor {name!r}; known: {', '.join(self._sensor)}") from None
+
+    def see(self, geom: str) -> np.ndarray:
+        """Where the head camera sees the object ``geom`` (a world geom's name): its centre relative to the pelvis,
+        in the pelvis frame (the camera's pose on the body known from the torso's encoders), with the declared
+        vision noise (``SensorNoise.vision``, white per axis, from the run's seed)."""
+        try:
+            world = self.data.geom(geom).xpos
+        except KeyError:
+            raise KeyError(f"no object {geom!r} in world {self.world.name!r}") from None
+        centre = self.data.xmat[self._pelvis].reshape(3, 3).T @ (world - self.data.xpos[self._pelvis])
+        sigma = self.sensor_noise.vision
+        return centre + sigma * self._vision_rng.standard_normal(3) if sigma > 0 else centre
 
     def sense_pelvis_imu(self) -> tuple[np.ndarray, np.ndarray]:
         """The pelvis IMU's accelerometer (proper acceleration, IMU frame) and orientation (w, x, y, z), each with

@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import importlib
 
-TASKS = {"stand": "aihgm.tasks.stand", "reach": "aihgm.tasks.reach", "walk": "aihgm.tasks.walk"}
+TASKS = {"stand": "aihgm.tasks.stand", "reach": "aihgm.tasks.reach", "walk": "aihgm.tasks.walk",
+         "box-door": "aihgm.tasks.box_door"}
 
 
 def task_module(name: str):
@@ -27,6 +28,6 @@ def run_task(name: str, seed: int = 0, duration: float | None = None, perturbati
 
     task = task_module(name).from_options(dict(extra or {}))
     lesions = [parse(text, seed) if isinstance(text, str) else text for text in lesions]
-    check(valkyrie_hierarchy(command=task.command), lesions)  # before anything is written
+    check(valkyrie_hierarchy(command=task.command, planning=task.planning_level()), lesions)  # before anything is written
     return run(task, seed=seed, duration=duration, perturbations=perturbations, lesions=lesions, out_dir=out_dir,
                video=video)

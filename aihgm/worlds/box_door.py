@@ -28,6 +28,7 @@ from aihgm.worlds.world import World
 LAYOUT = Layout(obstacles=((4.0, -1.7), (4.8, -2.4), (4.5, -1.5)), incline_start=(1.0, -1.0), glass_centre=(4.4, -2.0))
 WALL_X, DOOR_Y, DOOR_WIDTH, DOOR_HEIGHT, HINGE_Y = 5.0, -2.0, 1.4, 1.9, -2.7
 BOX_SIZE, BOX_MASS = (0.3, 0.3, 0.2), 2.0
+TABLES, TABLE_TOP, TABLE_HEIGHT = {"table1": (1.25, 0.5), "table2": (3.25, -0.5)}, (1.2, 1.4), 0.9
 
 
 def _add_wall_and_door(spec: mujoco.MjSpec) -> None:
@@ -55,9 +56,9 @@ def build(perturbations: list[Perturbation]) -> World:
     spec = robot_spec(perturbations)
     spec.modelname = "box_door"
     add_floor(spec)
-    add_table(spec, "table1", (1.25, 0.5))
-    add_table(spec, "table2", (3.25, -0.5))
-    add_free_box(spec, "box", BOX_SIZE, (0.8, 0.0, 0.9 + BOX_SIZE[2] / 2), BOX_MASS, friction=2.0)
+    for name, xy in TABLES.items():
+        add_table(spec, name, xy, TABLE_TOP, TABLE_HEIGHT)
+    add_free_box(spec, "box", BOX_SIZE, (0.8, 0.0, TABLE_HEIGHT + BOX_SIZE[2] / 2), BOX_MASS, friction=2.0, rigid=True)
     _add_wall_and_door(spec)
     for name, xy in (("middle_goal", (2.5, -0.5)), ("final_goal", (6.4, -2.0))):
         spec.worldbody.add_site(name=name, pos=[*xy, 0.005], size=[0.25, 0.002, 0], type=mujoco.mjtGeom.mjGEOM_CYLINDER,
@@ -66,4 +67,21 @@ def build(perturbations: list[Perturbation]) -> World:
     places = {"table1": (1.25, 0.5, 0.9), "table2": (3.25, -0.5, 0.9), "middle_goal": (2.5, -0.5), "final_goal": (6.4, -2.0),
               "door": (WALL_X, DOOR_Y), "button": (WALL_X - 0.07, -2.95, 1.1)}
     return World("box-door", spec, start=(0.2, 0.0, 0.0), places=places, mechanisms=mechanisms,
-                 perturbations=list(perturbations))
+                 perturbations=list(perturbations), footprints=footprints())
+
+
+def footprints() -> dict[str, tuple[float, float, float, float]]:
+    """The robot's map: the tables' tops and legs (``NAME_leg0``…), the wall on either side of the doorway, and the
+    doorway while the door is shut (``door``)."""
+    out = {}
+    for name, (x, y) in TABLES.items():
+        hx, hy = TABLE_TOP[0] / 2, TABLE_TOP[1] / 2
+        out[name] = (x - hx, y - hy, x + hx, y + hy)
+        for i, (sx, sy) in enumerate(((1, 1), (1, -1), (-1, 1), (-1, -1))):
+            cx, cy = x + sx * (hx - 0.06), y + sy * (hy - 0.06)
+            out[f"{name}_leg{i}"] = (cx - 0.03, cy - 0.03, cx + 0.03, cy + 0.03)
+    x0, x1 = WALL_X - 0.05, WALL_X + 0.05
+    out["wall_right"] = (x0, -5.0, x1, HINGE_Y - 0.05)
+    out["wall_left"] = (x0, DOOR_Y + DOOR_WIDTH / 2 + 0.02, x1, 1.5)
+    out["door"] = (x0, HINGE_Y - 0.05, x1 + 0.1, DOOR_Y + DOOR_WIDTH / 2 + 0.02)
+    return out

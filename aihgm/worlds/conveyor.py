@@ -58,7 +58,7 @@ def build(perturbations: list[Perturbation]) -> World:
     spec.modelname = "conveyor"
     add_floor(spec)
     rollers = {name: _add_belt(spec, name, *ends) for name, ends in BELTS.items()}
-    add_free_box(spec, "box", BOX_SIZE, (BELT_X, 1.7, BELT_TOP + BOX_SIZE[2] / 2 + 0.002), BOX_MASS, friction=2.0)
+    add_free_box(spec, "box", BOX_SIZE, (BELT_X, 1.7, BELT_TOP + BOX_SIZE[2] / 2 + 0.002), BOX_MASS, friction=2.0, rigid=True)
     post = spec.worldbody.add_body(name="button_post", pos=[0.55, -0.55, 0])
     add_static_box(post, "button_post", (0.08, 0.08, 0.9), (0, 0, 0.45), rgba=(0.3, 0.3, 0.33, 1))
     add_button(spec.worldbody, "belt2_button", (0.55, -0.55, 0.92), normal_axis="z", direction=1.0)  # pressed downwards

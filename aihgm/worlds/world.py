@@ -20,6 +20,8 @@ class World:
     spec: mujoco.MjSpec
     start: tuple[float, float, float] = (0.0, 0.0, 0.0)  # pelvis x, y and heading (rad)
     places: dict[str, tuple] = field(default_factory=dict)  # named points (goals, tables, ...) in the world frame
+    # the robot's map: floor footprints (x_min, y_min, x_max, y_max) of the static furniture, by name
+    footprints: dict[str, tuple[float, float, float, float]] = field(default_factory=dict)
     mechanisms: list[Mechanism] = field(default_factory=list)
     perturbations: list[Perturbation] = field(default_factory=list)
     sensor_noise: SensorNoise = field(default_factory=SensorNoise)
