@@ -9,8 +9,10 @@ motions, each a list of palm targets (pelvis frame) reached in a given time by t
   ``SQUEEZE`` inside them, so the arms' impedance presses the box between the palms (no fingers, no weld: friction
   at the palms holds it, as in the seed), then lifted and drawn in to the carrying pose;
 - **carry**: the squeeze held at the carrying pose, walking or standing;
-- **place** (another mode, standing at the sub-goal, the box held): at a table lowered until its bottom is just
-  above the table top (elsewhere let go where it is: dropped), opened, withdrawn up and back, then nominal;
+- **place** (another mode, standing at the sub-goal, the box held): at a table carried forward over the top, then
+  lowered straight down until its bottom is just above it or it is seen to touch it (elsewhere let go where it is:
+  dropped), opened,
+  withdrawn up and back, then nominal;
 - **press** (mode button, the button within reach, the hands free): the right palm in front of the button, pushed
   ``PRESS_DEPTH`` into it along the wall's normal and back;
 - **nominal**: the hands back to the nominal pose, through a point up and back when they are out in front.
@@ -28,14 +30,17 @@ from aihgm.components.reaching import ArmReacher
 
 OPEN, SQUEEZE = 0.09, -0.12  # m, palm-sphere centre beyond (+) or inside (−) the box's side faces
 PALM_RADIUS = 0.05  # m, the palm sphere of the body model
-LIFT = np.array([-0.14, 0.0, 0.12])  # m, from the squeeze to the carrying pose (up, drawn in)
-PLACE_CLEARANCE = 0.01  # m, the box's bottom above the table top when it is let go
+LIFT = np.array([-0.14, 0.0, 0.2])  # m, from the squeeze to the carrying pose (up, drawn in)
+PLACE_CLEARANCE = 0.02  # m, the box's bottom above the table top when it is let go
+TOUCH_M = 0.015  # m, the box's bottom seen this close above the table's top: it is down, the hands open
+PLACE_OVERLAP, PLACE_REACH = 0.05, 0.15  # m, the box's near face past the table's edge; the most the hands reach
+# forward for it
 PRESS_DEPTH, PRESS_STANDOFF = 0.03, 0.10  # m, past the button's face; in front of it before and after
 LOST_TICKS = 8  # ticks (0.32 s) of a failed grip test while carrying: the box is lost
 REACH_BOX = ((0.25, 0.65), (-0.25, 0.25), (-0.3, 0.2))  # where the box may be (pelvis frame, x, y, z) to be grasped
 REACH_BUTTON = ((0.3, 0.65), (-0.45, -0.05), (-0.2, 0.3))
 READY = {"right": np.array([0.25, -0.28, -0.05]), "left": np.array([0.25, 0.28, -0.05])}
-MOTION_TIMES = {"raise": 1.0, "open": 1.2, "squeeze": 1.0, "lift": 1.4, "lower": 1.4, "release": 0.8,
+MOTION_TIMES = {"over": 1.0, "raise": 1.0, "open": 1.2, "squeeze": 1.0, "lift": 1.4, "lower": 1.4, "release": 0.8,
                 "withdraw": 1.0, "nominal": 1.4, "approach": 1.2, "press": 0.8, "back": 0.8, "ready": 1.2}
 
 
@@ -71,15 +76,17 @@ class Manipulation:
         lifted = {s: squeezed[s] + LIFT for s in SIDES}
         return [("raise", above), ("open", opened), ("squeeze", squeezed), ("lift", lifted)]
 
-    def _place(self, held: dict, table_top_z: float | None, box_height: float, box: np.ndarray) -> list:
-        """``held``: the palm targets that hold the box; ``box``: its centre (pelvis frame); no table: let go where
-        it is."""
-        drop = 0.0 if table_top_z is None else box[2] - (table_top_z + box_height / 2 + PLACE_CLEARANCE)
-        lowered = {s: held[s] + [0.1, 0.0, -drop] for s in SIDES}
+    def _place(self, held: dict, table, box_height: float, box: np.ndarray) -> list:
+        """``held``: the palm targets that hold the box; ``box``: its centre; ``table``: (its top's height, its near
+        edge's x), pelvis frame; no table: let go where it is."""
+        drop = 0.0 if table is None else box[2] - (table[0] + box_height / 2 + PLACE_CLEARANCE)
+        reach = 0.0 if table is None else float(np.clip(table[1] + self.half + PLACE_OVERLAP - box[0], 0.0, PLACE_REACH))
+        over = {s: held[s] + [reach, 0.0, 0.0] for s in SIDES}
+        lowered = {s: over[s] + [0.0, 0.0, -max(drop, 0.0)] for s in SIDES}
         side = {"right": -1.0, "left": 1.0}
         released = {s: lowered[s] + [0.0, side[s] * (OPEN - SQUEEZE), 0.0] for s in SIDES}
         withdrawn = {s: released[s] + [-0.15, 0.0, 0.1] for s in SIDES}
-        return [("lower", lowered), ("release", released), ("withdraw", withdrawn), ("nominal", self.nominal)]
+        return [("over", over), ("lower", lowered), ("release", released), ("withdraw", withdrawn), ("nominal", self.nominal)]
 
     def _press(self, button: np.ndarray, normal: np.ndarray) -> list:
         """``normal``: the unit vector out of the wall at the button (pelvis frame)."""
@@ -100,20 +107,23 @@ class Manipulation:
 
     # -- the tick -------------------------------------------------------------------------------------------------
     def update(self, time: float, mode: str, standing: bool, q_arms: np.ndarray, torso: dict, box: np.ndarray | None,
-               table_top_z: float | None, box_height: float, button=None, gripping: bool = True) -> np.ndarray:
+               table, box_height: float, button=None, gripping: bool = True) -> np.ndarray:
         """One tick: ``mode`` the arm mode sent down; ``standing`` at the sub-goal's place; ``box`` the box's centre
-        and ``button`` (its centre, the wall's outward normal), pelvis frame, as seen; ``table_top_z`` the top (pelvis
-        frame) of the table the robot stands at (None: none); ``gripping`` the grip test (a box that is no longer
+        and ``button`` (its centre, the wall's outward normal), pelvis frame, as seen; ``table`` the top's height and its
+        near edge's x (pelvis frame) of the table the robot stands at (None: none); ``gripping`` the grip test (a box that is no longer
         held is let go of). Returns the 8 arm set points."""
         hands = self.reacher.ik.hand_positions(q_arms, torso)
         self._lost_ticks = 0 if gripping or self.program != "carry" else self._lost_ticks + 1
         if self.holding and self._lost_ticks >= LOST_TICKS:  # (lost: the hands let go of nothing)
             self.holding = False
-        want = self._wanted(mode, standing, box, table_top_z, button)
+        want = self._wanted(mode, standing, box, table, button)
         if want != self.program:
             self.program = want
-            self.stages = self._stages(want, hands, box, table_top_z, box_height, button)
+            self.stages = self._stages(want, hands, box, table, box_height, button)
             self.stage_end = -np.inf
+        if (self.stage == "lower" and box is not None and table is not None
+                and box[2] - box_height / 2 <= table[0] + TOUCH_M):  # (seen resting on the top: let go now)
+            self.stage_end = min(self.stage_end, time)
         if time >= self.stage_end - 1e-9 and self.stages:
             self.stage, targets = self.stages.pop(0)
             duration = MOTION_TIMES[self.stage]
@@ -128,7 +138,7 @@ class Manipulation:
             return np.asarray(q_arms, float)
         return self.reacher.update(time, torso)
 
-    def _wanted(self, mode, standing, box, table_top_z, button) -> str:
+    def _wanted(self, mode, standing, box, table, button) -> str:
         if self.holding:
             return "place" if mode != "box" and standing else "carry"
         if self.program == "place" and self.stages:  # (finishing the put-down)
@@ -139,13 +149,13 @@ class Manipulation:
             return "press"
         return "ready" if mode != "nominal" else "nominal"
 
-    def _stages(self, program, hands, box, table_top_z, box_height, button) -> list:
+    def _stages(self, program, hands, box, table, box_height, button) -> list:
         if program == "grasp":
             return self._grasp(box)
         if program == "place":
             held = {s: np.asarray(self.reacher.target[3 * k:3 * k + 3], float) for k, s in enumerate(SIDES)}
             centre = box if box is not None else (held["right"] + held["left"]) / 2
-            return self._place(held, table_top_z, box_height, centre)
+            return self._place(held, table, box_height, centre)
         if program == "press":
             return self._press(*button)
         if program == "ready":

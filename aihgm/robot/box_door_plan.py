@@ -19,8 +19,9 @@ per policy step).
   elsewhere) and kept once there; the goal beyond the door is reached only through an open door (closed: the
   robot stops at the door);
 - ``box``: the arms act where the robot stands, its pelvis goal the place it is at (walking on, they keep what they
-  hold): mode box at table 1 grasps it (``GRASP``); held, mode box keeps it; held, another mode puts it down: on
-  table 2 (``PLACE``, else dropped) or table 1 where the robot stands at one, dropped anywhere else;
+  hold), and a grasp or a put-down takes a few seconds, so it is done within a tick with a probability: mode box at
+  table 1 grasps it (``GRASP``); held, mode box keeps it; held, another mode puts it down: on table 2 (``PLACE``;
+  ``DROP``: dropped; else still held) or table 1 where the robot stands at one, dropped anywhere else;
 - ``door``: mode button, standing at the door with the hands free, opens it (``PRESS``); open stays open;
 - ``arms``: the mode sent.
 
@@ -48,7 +49,7 @@ DOOR = ("closed", "open")
 ARM_MODES = ("nominal", "box", "button")
 GOALS = PLACES[1:]  # the pelvis goals of the action space
 SUBGOALS = tuple(f"{g}+{m}" for g in GOALS for m in ARM_MODES)
-ARRIVE, GRASP, PLACE, PRESS, CONFUSION = 0.7, 0.8, 0.9, 0.9, 0.02
+ARRIVE, GRASP, PLACE, DROP, PRESS, CONFUSION = 0.7, 0.5, 0.5, 0.05, 0.5, 0.02
 PREFERENCES = {"box_in_hands": (0.0, 3.0), "box_on_table": (0.0, 0.0, 6.0), "door_open": (0.0, 1.0),
                "arms_nominal": (0.0, 0.1), "near": (0.0, 0.0, 0.0, 0.0, 2.0)}
 PLANNING = "planning"
@@ -91,7 +92,7 @@ def _box_transition() -> np.ndarray:
                     out[i["in_hands"]], out[i["on_table1"]] = GRASP, 1.0 - GRASP
                 elif box == "in_hands" and mode != "box":
                     if place == "table2":
-                        out[i["on_table2"]], out[i["dropped"]] = PLACE, 1.0 - PLACE
+                        out[i["on_table2"]], out[i["dropped"]], out[i["in_hands"]] = PLACE, DROP, 1.0 - PLACE - DROP
                     else:
                         out[i["on_table1" if place == "table1" else "dropped"]] = 1.0
                 else:

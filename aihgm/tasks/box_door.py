@@ -23,6 +23,8 @@ varies the start pose, the sensor noise and the box's place on table 1 (±3 cm).
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from aihgm.components.arm_ik import SIDES, TORSO_JOINTS
@@ -33,14 +35,16 @@ from aihgm.components.reaching import ArmReacher
 from aihgm.robot import box_door_plan as plan
 from aihgm.robot.planning import PLANNERS, TaskPlanning
 from aihgm.robot.runner import Command, Task
+from aihgm.tasks.stand import STANDING_STEP_MARGIN
 from aihgm.tasks.walk import start_pose
 from aihgm.worlds.box_door import BOX_SIZE, TABLE_HEIGHT, TABLES, WALL_X
 
 SUCCESS_RADIUS = 0.25  # m, the pelvis from the final goal
-STANCES = {"table1": (0.36, 0.0), "table2": (2.33, -0.5), "door": (4.43, -2.70), "goal": (6.4, -2.0)}  # heading +x
+STANCES = {"table1": (0.36, 0.0), "table2": (2.40, -0.5), "door": (4.43, -2.70), "goal": (6.4, -2.0)}  # heading +x
 NEAR_M = 0.3  # m: the pelvis this close to a stance is there
-AT_STANCE_M, REAIMS = 0.08, 2  # m: the arms act with the pelvis this close to the stance, after at most REAIMS re-aims
+AT_STANCE_M, REAIMS = 0.12, 2  # m: the arms act with the pelvis this close to the stance, after at most REAIMS re-aims
 WAYPOINT_M = 0.2  # m: an intermediate waypoint this close is passed
+BACK_OFF_M = 0.35  # m, straight back from a table's stance (every stance faces +x) before the route turns away
 # m, around the map's footprints: the legs and hips under a table's top; the arms' span at the tables' legs and
 # the wall
 CLEARANCE = {"top": 0.3, "other": 0.42}
@@ -84,8 +88,9 @@ class BoxDoor(Task):
         rng = np.random.default_rng([self.seed, 5_003])
         box0 = sim.data.body("box").xpos.copy()
         sim.place_object("box_free", box0 + [*rng.uniform(-BOX_JITTER, BOX_JITTER, 2), 0.0])
-        self.walker = WalkingController(sim.joints, WalkParams.fast_gait(), start=sim.world.start, carrying=True,
-                                        estimator=estimator)
+        params = WalkParams.fast_gait()  # (it steps, standing, when the DCM leaves the feet: as ``aihgm run stand``)
+        params = replace(params, catch=replace(params.catch, standing_margin=STANDING_STEP_MARGIN))
+        self.walker = WalkingController(sim.joints, params, start=sim.world.start, carrying=True, estimator=estimator)
         self.walker.set_target(*sim.world.start[:2], 0.0)
         reacher = ArmReacher(dt=self.walker.p.period)
         self.arm_index = np.array([sim.joints.index(n) for n in reacher.joints])
@@ -175,9 +180,11 @@ class BoxDoor(Task):
         goal, mode = self._subgoal()
         box = self.seen["box"]
         table = {"table1": "table1", "table2": "table2"}.get(goal)
-        top = None if table is None else self._to_pelvis([*STANCES[goal], TABLE_HEIGHT])[2]
+        if table is not None:  # (its top's height and its near edge, from the map and the believed pelvis pose)
+            x0, y0, _, _ = self.sim.world.footprints[table]
+            table = (self._to_pelvis([x0, STANCES[goal][1], TABLE_HEIGHT])[[2, 0]])
         button = (self.seen["button"] + self.st.R.T @ [-BUTTON_HALF_DEPTH, 0.0, 0.0], self.st.R.T @ np.array([-1.0, 0.0, 0.0]))
-        return self.hands.update(time, mode, self._standing_at(goal), self.q[self.arm_index], self._torso(), box, top,
+        return self.hands.update(time, mode, self._standing_at(goal), self.q[self.arm_index], self._torso(), box, table,
                                  BOX_SIZE[2], button, self.gripping)
 
     def legs(self, prop, st, first, arms, time):
@@ -195,7 +202,9 @@ class BoxDoor(Task):
         elif goal != self.route_goal:
             mapped = {name: f for name, f in self.sim.world.footprints.items() if name != "door" or not self._door_open()}
             clearance = [CLEARANCE["top" if name in TABLES else "other"] for name in mapped]
-            self.route = plan_route(st.pelvis[:2], STANCES[goal], list(mapped.values()), clearance)
+            start = np.asarray(st.pelvis[:2], float)
+            backing = [start + [-BACK_OFF_M, 0.0]] if self._at_a_table(start) else []  # (back out, then turn)
+            self.route = backing + plan_route(backing[0] if backing else start, STANCES[goal], list(mapped.values()), clearance)
             self.route_goal, self._reaims = goal, 0
             self._aim()
         elif len(self.route) > 1 and np.hypot(*(st.pelvis[:2] - self.route[0])) < WAYPOINT_M:
@@ -210,6 +219,10 @@ class BoxDoor(Task):
         cmd = walker.act(prop, st, first)
         self.trace.append((time, *self.sim.pelvis_position()[:2], *st.pelvis[:2], self.plan.goal or 0))
         return Command(cmd.q, cmd.dq, cmd.tau, cmd.kd, walker.planned_zmp, cmd.period)
+
+    @staticmethod
+    def _at_a_table(xy) -> bool:
+        return any(np.hypot(*(xy - STANCES[t])) < NEAR_M for t in TABLES)
 
     def _aim(self):
         """The walker's target: the next waypoint; the last, the stance, shifted by the feet's midpoint's offset

@@ -24,9 +24,11 @@ def test_the_route_goes_around_a_table_and_is_shortest_through_its_corners():
     assert all(p[1] > 0.8 for p in path[:2])  # (over the top: the start and goal lie above the middle)
 
 
-def test_an_end_close_to_a_table_backs_out_first():
-    path = plan_route((0.35, 0), (0.35, -2.0), [(0.5, -0.5, 1.5, 0.5)], 0.3)
-    assert path[0][0] < 0.2 and np.isclose(path[0][1], 0)
+def test_an_end_close_to_a_table_steps_out_of_its_margin_first_never_through_it():
+    table = (0.5, -0.5, 1.5, 0.5)
+    path = plan_route((0.35, 0), (2.0, 0.0), [table], 0.3)
+    assert np.isclose(path[0][1], 0.85) or np.isclose(path[0][1], -0.85) or path[0][0] < 0.2
+    assert _clear(path, (0.35, 0), [table]) and np.allclose(path[-1], (2.0, 0.0))
 
 
 def test_no_route_is_named():

@@ -17,6 +17,7 @@ import heapq
 import numpy as np
 
 CORNER_MARGIN = 0.05  # m, corners are pushed this far beyond the grown footprint
+STEP_MARGIN = 0.3  # m, the least clearance of the straight step out of (or into) the grown footprints at an end
 
 
 def _crosses(a: np.ndarray, b: np.ndarray, box: tuple[float, float, float, float]) -> bool:
@@ -52,49 +53,65 @@ def plan_route(start, goal, footprints, clearance) -> list[np.ndarray]:
     if np.any(clearances < 0):
         raise ValueError(f"plan_route: clearances must be >= 0, got {clearance}")
     blocking = [(x0 - c, y0 - c, x1 + c, y1 + c) for (x0, y0, x1, y1), c in zip(footprints, clearances)]
-    first, last = _outside(start, blocking), _outside(goal, blocking)
     m = CORNER_MARGIN
-    nodes = [first, last] + [np.array([x, y]) for x0, y0, x1, y1 in blocking
-                             for x in (x0 - m, x1 + m) for y in (y0 - m, y1 + m)]
-    nodes = [n for k, n in enumerate(nodes) if k < 2 or not any(_inside(n, box) for box in blocking)]
+    corners = [np.array([x, y]) for x0, y0, x1, y1 in blocking for x in (x0 - m, x1 + m) for y in (y0 - m, y1 + m)]
+    m = STEP_MARGIN
+    raw = [tuple(map(float, f)) for f in footprints]
+    raw += [(x0 - m, y0 - m, x1 + m, y1 + m) for x0, y0, x1, y1 in raw]
+    exits, entries = _exits(start, blocking, raw), _exits(goal, blocking, raw)
+    nodes = [e for e, _ in exits] + [e for e, _ in entries] + [c for c in corners if not any(_inside(c, b) for b in blocking)]
+    n_exit, n_entry = len(exits), len(entries)
     free = lambda a, b: not any(_crosses(a, b, box) for box in blocking)  # noqa: E731
-    dist, previous, queue = {0: 0.0}, {}, [(0.0, 0)]
+    dist = {i: d for i, (_, d) in enumerate(exits)}
+    previous, queue = {}, [(d, i) for i, d in dist.items()]
+    heapq.heapify(queue)
+    best, best_entry = np.inf, None
     while queue:
         d, i = heapq.heappop(queue)
-        if i == 1:
-            break
-        if d > dist.get(i, np.inf):
+        if d > dist.get(i, np.inf) or d >= best:
             continue
+        if n_exit <= i < n_exit + n_entry and d + entries[i - n_exit][1] < best:
+            best, best_entry = d + entries[i - n_exit][1], i
         for j in range(len(nodes)):
             if j != i and free(nodes[i], nodes[j]):
                 nd = d + float(np.linalg.norm(nodes[j] - nodes[i]))
                 if nd < dist.get(j, np.inf):
                     dist[j], previous[j] = nd, i
                     heapq.heappush(queue, (nd, j))
-    if 1 not in dist:
+    if best_entry is None:
         raise ValueError(f"no route from {start.round(2).tolist()} to {goal.round(2).tolist()} around the map")
-    path, i = [], 1
-    while i != 0:
+    path, i = [], best_entry
+    while True:
         path.append(nodes[i])
+        if i not in previous:
+            break
         i = previous[i]
-    path = ([first] if first is not start else []) + path[::-1]
-    return path + [goal] if last is not goal else path
+    path = [q for q in path[::-1] if q is not start]
+    if not path or path[-1] is not goal:
+        path.append(goal)
+    return [q for k, q in enumerate(path) if k == 0 or not np.allclose(q, path[k - 1])]
 
 
-def _outside(p: np.ndarray, boxes, depth: int = 3) -> np.ndarray:
-    """``p`` itself if it is in no box, else the nearest point outside them all reached by straight exits from the
-    boxes it is in (one box's exit may fall in another: up to ``depth`` exits)."""
-    frontier = [p]
+def _exits(p: np.ndarray, boxes, solid, depth: int = 3) -> list[tuple[np.ndarray, float]]:
+    """(point, distance from ``p``): ``p`` itself if it is in no box, else the points outside them all reached by
+    straight exits from the boxes it is in (one box's exit may fall in another: up to ``depth`` exits), none through
+    a ``solid`` footprint (the footprints, and those grown by ``STEP_MARGIN`` that ``p`` is not already in)."""
+    if not any(_inside(p, b) for b in boxes):
+        return [(p, 0.0)]
+    solid = [f for f in solid if not _inside(p, f)]  # (already that close: stepping away is allowed)
+    frontier, found = [(p, 0.0)], []
     for _ in range(depth):
         exits = []
-        for q in frontier:
+        for q, d in frontier:
             for x0, y0, x1, y1 in (b for b in boxes if _inside(q, b)):
                 m = CORNER_MARGIN
-                exits += [np.array([x0 - m, q[1]]), np.array([x1 + m, q[1]]), np.array([q[0], y0 - m]), np.array([q[0], y1 + m])]
-        if not exits:
-            return p
-        free = [e for e in exits if not any(_inside(e, b) for b in boxes)]
-        if free:
-            return min(free, key=lambda e: float(np.linalg.norm(e - p)))
-        frontier = exits
-    raise ValueError(f"{np.round(p, 2).tolist()} is enclosed by the map's footprints")
+                for e in (np.array([x0 - m, q[1]]), np.array([x1 + m, q[1]]), np.array([q[0], y0 - m]), np.array([q[0], y1 + m])):
+                    if not any(_crosses(p, e, f) for f in solid):  # (the straight step from p itself)
+                        exits.append((e, d + float(np.linalg.norm(e - q))))
+        found += [(e, d) for e, d in exits if not any(_inside(e, b) for b in boxes)]
+        frontier = [(e, d) for e, d in exits if any(_inside(e, b) for b in boxes)]
+        if not frontier:
+            break
+    if not found:
+        raise ValueError(f"{np.round(p, 2).tolist()} is enclosed by the map's footprints")
+    return found
