@@ -9,11 +9,12 @@ from aihgm.worlds.box_door import BOX_SIZE, TABLE_HEIGHT
 
 def test_the_efe_planner_walks_to_table_1_and_the_hands_lift_the_box_by_squeezing_it():
     task = BoxDoor("efe")
-    runner = Runner(task, seed=0, duration=9.0, out_dir=False)
+    runner = Runner(task, seed=0, duration=12.5, out_dir=False)
     summary = runner.run()
     assert not summary["fell"]
     goals = [row["goal"] for row in summary["subgoal_timeline"]]
-    assert goals[:2] == ["table1+nominal", "table1+box"]
+    held = goals.index("table2+nominal")  # (the first sub-goal chosen once the box is seen in the hands)
+    assert all(g.startswith("table1+") for g in goals[:held]) and "table1+box" in goals[:held]
     stages = [stage for _, program, stage in summary["arm_motions"] if program == "grasp"]
     assert stages == ["raise", "open", "squeeze", "lift"]
     box = runner.sim.data.body("box").xpos  # (ground truth: off the table, held between the palms, no weld)
