@@ -15,7 +15,9 @@ motions, each a list of palm targets (pelvis frame) reached in a given time by t
   withdrawn up and back, then nominal;
 - **press** (mode button, the button within reach, the hands free): the right palm in front of the button, pushed
   ``PRESS_DEPTH`` into it along the wall's normal and back;
-- **nominal**: the hands back to the nominal pose, through a point up and back when they are out in front.
+- **nominal**: the hands back to the nominal pose, through a point up and back when they are out in front; the last
+  stretch in joint space (a minimum-jerk path to the nominal angles: the hanging arm is near a singularity of the
+  hand's inverse kinematics).
 
 Each motion runs to its end unless the mode asks for another; an unreachable box or button leaves the hands at a
 ready pose in front of the body.
@@ -30,12 +32,12 @@ from aihgm.components.reaching import ArmReacher
 
 OPEN, SQUEEZE = 0.09, -0.12  # m, palm-sphere centre beyond (+) or inside (−) the box's side faces
 PALM_RADIUS = 0.05  # m, the palm sphere of the body model
-LIFT = np.array([-0.14, 0.0, 0.2])  # m, from the squeeze to the carrying pose (up, drawn in)
+LIFT = np.array([-0.08, 0.0, 0.2])  # m, from the squeeze to the carrying pose (up, drawn in)
 PLACE_CLEARANCE = 0.02  # m, the box's bottom above the table top when it is let go
 TOUCH_M = 0.015  # m, the box's bottom seen this close above the table's top: it is down, the hands open
-PLACE_OVERLAP, PLACE_REACH = 0.05, 0.15  # m, the box's near face past the table's edge; the most the hands reach
+PLACE_OVERLAP, PLACE_REACH = 0.03, 0.1  # m, the box's near face past the table's edge; the most the hands reach
 # forward for it
-PRESS_DEPTH, PRESS_STANDOFF = 0.03, 0.10  # m, past the button's face; in front of it before and after
+PRESS_DEPTH, PRESS_STANDOFF = 0.05, 0.10  # m, past the button's face; in front of it before and after
 LOST_TICKS = 8  # ticks (0.32 s) of a failed grip test while carrying: the box is lost
 REACH_BOX = ((0.25, 0.65), (-0.25, 0.25), (-0.3, 0.2))  # where the box may be (pelvis frame, x, y, z) to be grasped
 REACH_BUTTON = ((0.3, 0.65), (-0.45, -0.05), (-0.2, 0.3))
@@ -51,12 +53,15 @@ def _within(p: np.ndarray, box) -> bool:
 class Manipulation:
     """Arm modes to arm joint set points: :meth:`update` once per 25 Hz tick.
 
-    ``nominal_hands``: the palms' positions (pelvis frame, by side) in the nominal arm pose; ``box_half_width``: half
-    the box's width across the hands."""
+    ``nominal_arms``: the arms' nominal joint angles (the reacher's joint order); ``box_half_width``: half the box's
+    width across the hands."""
 
-    def __init__(self, reacher: ArmReacher, nominal_hands: dict, box_half_width: float):
+    def __init__(self, reacher: ArmReacher, nominal_arms: np.ndarray, box_half_width: float):
         self.reacher = reacher
-        self.nominal = {s: np.asarray(nominal_hands[s], float) for s in SIDES}
+        self.nominal_q = np.asarray(nominal_arms, float)
+        upright = {n: 0.0 for n in ("torsoYaw", "torsoPitch", "torsoRoll")}
+        self.nominal = reacher.ik.hand_positions(self.nominal_q, upright)
+        self.joint_path = None  # (q from, q to, start time, duration): the way back to nominal, in joint space
         self.half = float(box_half_width)
         self.program: str = "nominal"  # the motion sequence being played
         self.stages: list[tuple[str, dict]] = []
@@ -116,6 +121,8 @@ class Manipulation:
         self._lost_ticks = 0 if gripping or self.program != "carry" else self._lost_ticks + 1
         if self.holding and self._lost_ticks >= LOST_TICKS:  # (lost: the hands let go of nothing)
             self.holding = False
+        if self.program == "press" and not self.stages and time >= self.stage_end:
+            self.program = "pressed"  # (done: a press still asked for, the door still shut, is pressed again)
         want = self._wanted(mode, standing, box, table, button)
         if want != self.program:
             self.program = want
@@ -127,13 +134,25 @@ class Manipulation:
         if time >= self.stage_end - 1e-9 and self.stages:
             self.stage, targets = self.stages.pop(0)
             duration = MOTION_TIMES[self.stage]
-            self.reacher.start(q_arms, targets, duration, torso, now=time)
+            if self.stage == "nominal":
+                self.joint_path = (self.reacher.q_set if self.reacher.q_set is not None else np.asarray(q_arms, float),
+                                   self.nominal_q, time, duration)
+            else:
+                from_plan = self.joint_path is None  # (after the joint-space way to nominal: from the hands)
+                self.joint_path = None
+                self.reacher.start(q_arms, targets, duration, torso, now=time, from_plan=from_plan)
             self.stage_end = time + duration + 0.2  # (a short dwell at each stage's end)
             self.log.append((round(time, 3), self.program, self.stage))
             if self.stage == "lift":
                 self.holding = True
             elif self.stage == "release":
                 self.holding = False
+        if self.joint_path is not None:
+            q0, q1, t0, duration = self.joint_path
+            tau = min(max((time - t0) / duration, 0.0), 1.0)
+            q = q0 + (10 * tau**3 - 15 * tau**4 + 6 * tau**5) * (q1 - q0)
+            self.reacher.q_set = q  # (the hand IK's next warm start)
+            return q
         if self.reacher.target is None:
             return np.asarray(q_arms, float)
         return self.reacher.update(time, torso)

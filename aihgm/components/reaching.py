@@ -50,16 +50,21 @@ class ArmReacher:
         self.log = ReachLog()
 
     def start(self, q_arms: np.ndarray, targets: dict[str, np.ndarray], duration: float, torso: dict[str, float] | None = None,
-              now: float = 0.0) -> None:
-        """Begin a reach from the current arm joint belief to palm ``targets`` (pelvis frame) in ``duration`` s."""
+              now: float = 0.0, from_plan: bool = False) -> None:
+        """Begin a reach from the current arm joint belief to palm ``targets`` (pelvis frame) in ``duration`` s.
+
+        ``from_plan``: go on from the planned palm state of the last reach instead (a sequence of reaches: where a
+        hand presses on something, the plan is ahead of the hand, and restarting from the hand would let go)."""
         hands = self.ik.hand_positions(q_arms, torso)
         target = np.concatenate([np.asarray(targets.get(side, hands[side]), float) for side in SIDES])
         low, high = self.bounds[:, 0], self.bounds[:, 1]
         if np.any(target < low) or np.any(target > high):
             raise ValueError(f"hand target {target.reshape(2, 3).tolist()} is outside the arm workspace bounds {self.bounds.tolist()}")
-        self.state = np.zeros((6, 3))
-        self.state[:, 0] = np.concatenate([hands[side] for side in SIDES])
-        self.target, self.arrival_time, self.q_set = target, now + duration, np.asarray(q_arms, float).copy()
+        if not (from_plan and self.state is not None):
+            self.state = np.zeros((6, 3))
+            self.state[:, 0] = np.concatenate([hands[side] for side in SIDES])
+            self.q_set = np.asarray(q_arms, float).copy()
+        self.target, self.arrival_time = target, now + duration
 
     def update(self, now: float, torso: dict[str, float] | None = None) -> np.ndarray:
         """One 25 Hz tick: returns the 8 arm joint set points (``self.joints`` order)."""

@@ -31,8 +31,9 @@ per policy step).
 
 **Preferences** ``C`` (log-probabilities of outcomes): the box on table 2 most, the box in the hands next, then the
 door open and the goal. Their order makes a short horizon plan the task's sub-goals in order (a nearer but later
-reward, the door, weighs less than the box). ``D``: at the start, box on table 1, door closed, arms nominal, place
-unknown between elsewhere and table 1.
+reward, the door, weighs less than the box). ``D``: most likely the box on table 1, the door closed and the arms
+nominal, the place unknown (the first observations settle it: a robot may be spawned anywhere, as the seed's
+training does).
 """
 
 from __future__ import annotations
@@ -145,8 +146,6 @@ MODALITIES = {"box_in_hands": ("no", "yes"), "box_on_table": ("none", "table1", 
 def box_door_planning_level(period: int = 50) -> Level:
     """The planning level of task 1 (see the module's docstring), ``period`` stability ticks per tick."""
     A = likelihoods()
-    start_place = np.zeros(len(PLACES))
-    start_place[[0, 1]] = 0.5
     return Level(
         PLANNING,
         states=[Categorical("place", len(PLACES), labels=PLACES), Categorical("box", len(BOX), labels=BOX),
@@ -156,8 +155,9 @@ def box_door_planning_level(period: int = 50) -> Level:
                      "box": CategoricalTransition(_box_transition(), ["box", "place"], control="goal"),
                      "door": CategoricalTransition(_door_transition(), ["door", "place", "box"], control="goal"),
                      "arms": CategoricalTransition(_arms_transition(), ["arms"], control="goal")},
-        initial_states={"place": CategoricalPrior(start_place), "box": CategoricalPrior(np.eye(len(BOX))[0]),
-                        "door": CategoricalPrior(np.eye(len(DOOR))[0]), "arms": CategoricalPrior(np.eye(len(ARM_MODES))[0])},
+        initial_states={"place": CategoricalPrior(np.full(len(PLACES), 1.0 / len(PLACES))),
+                        "box": CategoricalPrior(np.array([0.85, 0.05, 0.05, 0.05])),
+                        "door": CategoricalPrior(np.array([0.9, 0.1])), "arms": CategoricalPrior(np.array([0.9, 0.05, 0.05]))},
         sees=[Categorical(m, len(labels), labels=labels) for m, labels in MODALITIES.items()],
         likelihoods={m: CategoricalLikelihood(a, deps) for m, (a, deps) in A.items()},
         policies={"goal": CategoricalPolicy(np.full(len(SUBGOALS), 1.0 / len(SUBGOALS)))},  # habit: uniform

@@ -7,13 +7,14 @@ ticks each level on its clock. Per 2 ms physics step:
 1. the simulator is sensed (the encoders and velocities every step; the pelvis IMU's accelerometer every step; the
    whole proprioception, with IMUs and foot F/T, at a stability tick);
 2. **joint level** (500 Hz): its Kalman belief (:class:`~aihgm.robot.joint.JointBelief`);
-3. at a tick of the **planning level** (0.5 Hz), its categorical belief over the task (the command seen exactly);
-4. at a tick of the **stability level** (25 Hz): the ascending joint-state message arrives (the joint posterior, times
+3. at a tick of the **stability level** (25 Hz): the ascending joint-state message arrives (the joint posterior, times
    the link's gain, plus its noise, after its delay), its belief is updated
-   (:class:`~aihgm.robot.stability.StabilityBelief`), and its policy components act: the arms' component, then the
-   legs' (:class:`Task`), on the base state its leg odometry senses, whose command descends to the joint level (after
-   the link's delay);
-5. the joint level's policy (:class:`~aihgm.robot.joint.ReflexArc`), the impedance reflex about the descending set
+   (:class:`~aihgm.robot.stability.StabilityBelief`); at a tick of the **planning level** (0.5 Hz), then, its
+   categorical belief over the task (the command seen exactly, or the task's observations carried up from the
+   stability level's belief) and its sub-goal; then the stability level's policy components act: the arms'
+   component, then the legs' (:class:`Task`), on the base state its leg odometry senses, whose command descends to
+   the joint level (after the link's delay);
+4. the joint level's policy (:class:`~aihgm.robot.joint.ReflexArc`), the impedance reflex about the descending set
    point (a first-order hold over the stability period, :math:`q_d(t) = q_{set} - \dot q_{set} (T - t)`) through the
    joint level's inverse model of its drives, gives the torques the simulator's drives apply.
 
@@ -70,6 +71,10 @@ class Task:
     def start_pose(self, seed: int) -> dict[str, float] | None:
         return None
 
+    def start_place(self, world) -> tuple[float, float, float] | None:
+        """Where in ``world`` the robot starts (pelvis x, y, heading), None: the world's own start."""
+        return None
+
     def planning_level(self):
         """The task's own planning level (None: the level that holds ``command``)."""
         return None
@@ -96,6 +101,9 @@ class Task:
 
     def expected_contact(self) -> dict | None:
         return None
+
+    def perceive(self, prop, st, time: float) -> None:
+        """The stability level's belief of this tick (before the planning level, which may read it, and the arms)."""
 
     def arms(self, prop, st, time: float) -> np.ndarray | None:
         """The ``arms`` action: arm joint set points (``ARM_JOINT_NAMES`` order), or None to hold the legs' choice."""
@@ -172,6 +180,9 @@ class Runner:
                  lesions: list[Lesion] = (), out_dir=None, video=None):
         self.task, self.lesions = task, list(lesions)
         self.world = build_world(task.world, list(perturbations))
+        start = task.start_place(self.world)
+        if start is not None:
+            self.world.start = tuple(float(v) for v in start)
         duration = task.duration(self.world) if duration is None else duration
         _draw_push_times(self.world, task.push_window(self.world, duration), seed)
         self.sim = sim = Simulator(self.world, seed=seed, pose=task.start_pose(seed))
@@ -230,12 +241,13 @@ class Runner:
 
     def _stability_tick(self, prop, k: int) -> None:
         t, task = self.sim.time, self.task
-        if (k // STABILITY_PERIOD) % PLANNING_PERIOD == 0:
-            self.planning_log.add(t, self.planning.update())
         belief = (self.up.receive(k)[0] if self.up.steps else None) or (self.joint.q.copy(), self.joint.dq.copy())
         ascending = dataclasses.replace(prop, q=self.up.transmit(belief[0]), dq=self.up.transmit(belief[1]))
         first, st = self.stability.update(ascending, task.expected_contact(), self.zmp_plan)
         self.stability_times.append(t)
+        task.perceive(ascending, st, t)
+        if (k // STABILITY_PERIOD) % PLANNING_PERIOD == 0:  # (on the stability level's belief of this tick)
+            self.planning_log.add(t, self.planning.update())
         arms = task.arms(ascending, st, t)
         command = task.legs(ascending, st, first, arms, t)
         if first is not None:

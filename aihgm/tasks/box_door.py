@@ -37,17 +37,21 @@ from aihgm.robot.planning import PLANNERS, TaskPlanning
 from aihgm.robot.runner import Command, Task
 from aihgm.tasks.stand import STANDING_STEP_MARGIN
 from aihgm.tasks.walk import start_pose
-from aihgm.worlds.box_door import BOX_SIZE, TABLE_HEIGHT, TABLES, WALL_X
+from aihgm.worlds.box_door import BOX_SIZE, TABLE_HEIGHT, TABLE_TOP, TABLES, WALL_X
 
 SUCCESS_RADIUS = 0.25  # m, the pelvis from the final goal
-STANCES = {"table1": (0.36, 0.0), "table2": (2.40, -0.5), "door": (4.43, -2.70), "goal": (6.4, -2.0)}  # heading +x
+# ``--spawn``: where the robot starts, as in the seed's training spawns: the world's start, or standing at table 1
+# (the box in front), or at the door's button with the box already on table 2
+SPAWNS = ("start", "table1", "door")
+BOX_ON_TABLE2 = (2.9, -0.5)
+STANCES = {"table1": (0.36, 0.0), "table2": (2.43, -0.5), "door": (4.43, -2.70), "goal": (6.4, -2.0)}  # heading +x
 NEAR_M = 0.3  # m: the pelvis this close to a stance is there
 AT_STANCE_M, REAIMS = 0.12, 2  # m: the arms act with the pelvis this close to the stance, after at most REAIMS re-aims
 WAYPOINT_M = 0.2  # m: an intermediate waypoint this close is passed
 BACK_OFF_M = 0.35  # m, straight back from a table's stance (every stance faces +x) before the route turns away
-# m, around the map's footprints: the legs and hips under a table's top; the arms' span at the tables' legs and
-# the wall
-CLEARANCE = {"top": 0.3, "other": 0.42}
+# m, around the map's footprints: the legs and hips under a table's top; the arms' span at the tables' legs; the
+# arms' swing and the sway of the walk at the wall and the door
+CLEARANCE = {"top": 0.3, "leg": 0.42, "wall": 0.6}
 BOX_JITTER = 0.03  # m, the box's place on table 1 per seed
 SETTLE_TIME = 1.0  # s, success held this long ends the run
 GRIP_BAND = (0.14, 0.05)  # m, the palms' gap below and above the box's width plus the palms' that counts as a grip
@@ -57,10 +61,12 @@ BUTTON_HALF_DEPTH = 0.02  # m, from the button's centre to its face (the wall's 
 class BoxDoor(Task):
     name, command, world = "box-door", "walk", "box-door"
 
-    def __init__(self, planner: str = "efe", duration: float | None = None):
+    def __init__(self, planner: str = "efe", spawn: str = "start"):
         if planner not in PLANNERS:
             raise ValueError(f"box-door: --planner must be one of {', '.join(PLANNERS)}, got {planner!r}")
-        self.planner = planner
+        if spawn not in SPAWNS:
+            raise ValueError(f"box-door: --spawn must be one of {', '.join(SPAWNS)}, got {spawn!r}")
+        self.planner, self.spawn = planner, spawn
         self.default_duration = 60.0 if planner == "random" else 120.0
         self.trace: list[tuple] = []
         self.done_at: float | None = None
@@ -69,6 +75,9 @@ class BoxDoor(Task):
     def start_pose(self, seed):
         self.seed = seed
         return start_pose(seed)
+
+    def start_place(self, world):
+        return None if self.spawn == "start" else (*STANCES[self.spawn], 0.0)
 
     def planning_level(self):
         return plan.box_door_planning_level()
@@ -86,7 +95,9 @@ class BoxDoor(Task):
     def setup(self, sim, kinematics, estimator):
         self.sim = sim
         rng = np.random.default_rng([self.seed, 5_003])
-        box0 = sim.data.body("box").xpos.copy()
+        box0 = sim.data.body("box").xpos.copy() if self.spawn != "door" else np.array([*BOX_ON_TABLE2, 0.0])
+        if self.spawn == "door":  # (the seed's spawn at the door: the box already delivered)
+            box0[2] = TABLE_HEIGHT + BOX_SIZE[2] / 2
         sim.place_object("box_free", box0 + [*rng.uniform(-BOX_JITTER, BOX_JITTER, 2), 0.0])
         params = WalkParams.fast_gait()  # (it steps, standing, when the DCM leaves the feet: as ``aihgm run stand``)
         params = replace(params, catch=replace(params.catch, standing_margin=STANDING_STEP_MARGIN))
@@ -98,8 +109,7 @@ class BoxDoor(Task):
         from aihgm.body.valkyrie_table import NOMINAL_POSE
 
         self.nominal_arms = np.array([NOMINAL_POSE[n] for n in reacher.joints])
-        nominal_hands = reacher.ik.hand_positions(self.nominal_arms, {n: 0.0 for n in TORSO_JOINTS})
-        self.hands = Manipulation(reacher, nominal_hands, BOX_SIZE[1] / 2)
+        self.hands = Manipulation(reacher, self.nominal_arms, BOX_SIZE[1] / 2)
         self.route: list[np.ndarray] = []
         self.route_goal, self._offset_aimed, self._held_still, self._reaims = None, False, False, 0
         self.st, self.q = None, None
@@ -116,8 +126,6 @@ class BoxDoor(Task):
 
     def observe(self) -> dict[str, int]:
         """The planning level's observations (outcome indices of :data:`~aihgm.robot.box_door_plan.MODALITIES`)."""
-        if self.st is None:  # (before the stability level's first belief)
-            return {"box_in_hands": 0, "box_on_table": 1, "door_open": 0, "arms_nominal": 1, "near": 0}
         st = self.st
         pelvis = np.asarray(st.pelvis[:2], float)
         near = 0
@@ -130,7 +138,7 @@ class BoxDoor(Task):
         if not in_hands:
             for k, name in enumerate(("table1", "table2"), start=1):
                 x0, y0 = np.subtract(TABLES[name], (0.6, 0.7))
-                if x0 < box[0] < x0 + 1.2 and y0 < box[1] < y0 + 1.4 and abs(box[2] - TABLE_HEIGHT - BOX_SIZE[2] / 2) < 0.05:
+                if x0 < box[0] < x0 + 1.2 and y0 < box[1] < y0 + 1.4 and -0.05 < box[2] - TABLE_HEIGHT - BOX_SIZE[2] / 2 < 0.1:
                     on_table = k
         door_open = int(self._door_open())
         nominal = int(np.max(np.abs(self.q[self.arm_index] - self.nominal_arms)) < 0.2)
@@ -172,11 +180,13 @@ class BoxDoor(Task):
     def expected_contact(self):
         return self.walker.expected_contact()
 
-    def arms(self, prop, st, time):
+    def perceive(self, prop, st, time):
         self.st, self.q = st, np.asarray(prop.q, float)
         self.seen = {"box": self.sim.see("box"), "door": self.sim.see("door_leaf"),
                      "button": self.sim.see("door_button")}  # (the head camera, this tick)
         self.gripping = self._grip()
+
+    def arms(self, prop, st, time):
         goal, mode = self._subgoal()
         box = self.seen["box"]
         table = {"table1": "table1", "table2": "table2"}.get(goal)
@@ -201,7 +211,7 @@ class BoxDoor(Task):
             self.route_goal = None  # (then the route from here)
         elif goal != self.route_goal:
             mapped = {name: f for name, f in self.sim.world.footprints.items() if name != "door" or not self._door_open()}
-            clearance = [CLEARANCE["top" if name in TABLES else "other"] for name in mapped]
+            clearance = [CLEARANCE["top" if name in TABLES else "leg" if "_leg" in name else "wall"] for name in mapped]
             start = np.asarray(st.pelvis[:2], float)
             backing = [start + [-BACK_OFF_M, 0.0]] if self._at_a_table(start) else []  # (back out, then turn)
             self.route = backing + plan_route(backing[0] if backing else start, STANCES[goal], list(mapped.values()), clearance)
@@ -236,10 +246,17 @@ class BoxDoor(Task):
 
     # -- the end ----------------------------------------------------------------------------------------------------
     def _box_on_table2(self, sim) -> bool:
-        """Ground truth, for the summary only."""
-        x, y, z = sim.data.body("box").xpos
+        """Ground truth, for the summary only: the box's centre above table 2's top, the box touching the top and
+        nothing of the robot (resting on the table, however it lies)."""
+        x, y, _ = sim.data.body("box").xpos
         (cx, cy) = TABLES["table2"]
-        return abs(x - cx) < 0.6 and abs(y - cy) < 0.7 and abs(z - TABLE_HEIGHT - BOX_SIZE[2] / 2) < 0.03
+        if not (abs(x - cx) < TABLE_TOP[0] / 2 and abs(y - cy) < TABLE_TOP[1] / 2):
+            return False
+        m, d = sim.model, sim.data
+        box, top = m.geom("box").id, m.geom("table2_top").id
+        touching = {int(c.geom2 if c.geom1 == box else c.geom1) for c in d.contact[:d.ncon] if box in (c.geom1, c.geom2)}
+        robot = {g for g in touching if m.geom_bodyid[g] != 0 and m.body(m.geom_bodyid[g]).rootid[0] == m.body("pelvis").rootid[0]}
+        return top in touching and not robot
 
     def _success(self, sim) -> bool:
         return self._box_on_table2(sim) and np.hypot(*(sim.pelvis_position()[:2] - STANCES["goal"])) <= SUCCESS_RADIUS
@@ -313,7 +330,10 @@ def add_arguments(parser) -> None:
     parser.add_argument("--planner", default="efe", choices=PLANNERS,
                         help="efe: expected free energy on the planning level's model (default); dqn: the trained "
                              "Double DQN; random: a random sub-goal every 2 s")
+    parser.add_argument("--spawn", default="start", choices=SPAWNS,
+                        help="where the robot starts: the world's start (default), at table 1, or at the door with the "
+                             "box already on table 2")
 
 
 def from_options(options: dict) -> BoxDoor:
-    return BoxDoor(options.get("planner") or "efe")
+    return BoxDoor(options.get("planner") or "efe", options.get("spawn") or "start")

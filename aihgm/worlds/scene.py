@@ -47,6 +47,7 @@ def add_static_box(parent, name: str, size, pos, rgba=(0.6, 0.5, 0.4, 1.0), quat
     return _world_contact(geom, friction)
 
 
+TORSIONAL_FRICTION_M = 0.05  # m, a rigid box's torsional friction (a palm's soft pad of a few cm)
 RIGID_SOLIMP = (0.99, 0.999, 0.001)  # a rigid object's contacts: full impedance at once (MuJoCo's default, 0.9–0.95
 # over 1 mm, lets a box squeezed between two hands creep down by about 1 cm/s)
 
@@ -54,14 +55,17 @@ RIGID_SOLIMP = (0.99, 0.999, 0.001)  # a rigid object's contacts: full impedance
 def add_free_box(spec: mujoco.MjSpec, name: str, size, pos, mass: float, rgba=(0.8, 0.45, 0.2, 1.0), friction=None,
                  rigid: bool = False):
     """A loose box with a free joint (an object the robot can carry or push). ``rigid``: its contact parameters
-    (``RIGID_SOLIMP``, priority 1) govern its contacts with the hands, tables and floor (a box to be carried)."""
+    (``RIGID_SOLIMP``, torsional friction, priority 1) govern its contacts with the hands, tables and floor (a box to
+    be carried)."""
     body = spec.worldbody.add_body(name=name, pos=list(pos))
     body.add_freejoint(name=f"{name}_free")
     geom = body.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_BOX, size=[s / 2 for s in size], mass=mass, rgba=list(rgba))
+    _world_contact(geom, friction)
     if rigid:
         geom.solimp[:3] = RIGID_SOLIMP
         geom.priority = 1
-    _world_contact(geom, friction)
+        geom.condim = 4  # torsional friction too: squeezed between two palms, the box does not spin about their axis
+        geom.friction[1] = TORSIONAL_FRICTION_M
     return body
 
 
