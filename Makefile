@@ -12,7 +12,7 @@ $(VENV)/.installed: pyproject.toml
 
 .PHONY: demo test notebooks
 demo: $(VENV)/.installed
-	$(VENV)/bin/aihgm run walk --target 2.5,-0.5 --out runs/demo --video runs/demo/walk.mp4
+	$(VENV)/bin/aihgm run box-door --planner efe --out runs/demo --video runs/demo/box_door.mp4
 
 test: $(VENV)/.installed
 	$(VENV)/bin/python -m pytest -q -n 2

@@ -105,11 +105,11 @@ def _run(args: argparse.Namespace) -> int:
 def _bench_names() -> list[str]:
     import aihgm.bench
 
-    return sorted(m.name for m in pkgutil.iter_modules(aihgm.bench.__path__))
+    return sorted(m.name.replace("_", "-") for m in pkgutil.iter_modules(aihgm.bench.__path__))
 
 
 def _bench(args: argparse.Namespace) -> int:
-    module = importlib.import_module(f"aihgm.bench.{args.name}")  # (a known name: the parser's choices)
+    module = importlib.import_module(f"aihgm.bench.{args.name.replace('-', '_')}")  # (a known name: the parser's choices)
     _print(module.run(quick=args.quick), args.json)
     return 0
 

@@ -41,7 +41,7 @@ def test_version_and_the_benchmarks_listed():
     from aihgm import __version__
 
     assert _cli("--version").stdout.strip() == f"aihgm {__version__}"
-    assert "inference, mpc, stand, walk" in _cli("bench", "--help").stdout
+    assert "box-door, inference, mpc, stand, walk" in _cli("bench", "--help").stdout
 
 
 def test_exit_codes_a_fall_is_1_with_its_summary_and_bad_input_is_2_with_nothing_written(tmp_path):
