@@ -34,6 +34,7 @@ OPEN, SQUEEZE = 0.09, -0.12  # m, palm-sphere centre beyond (+) or inside (−) 
 PALM_RADIUS = 0.05  # m, the palm sphere of the body model
 LIFT = np.array([-0.08, 0.0, 0.2])  # m, from the squeeze to the carrying pose (up, drawn in)
 PLACE_CLEARANCE = 0.02  # m, the box's bottom above the table top when it is let go
+BLOCKED_M = 0.03  # m, the palms this far above their planned height while lowering: the table holds the box up
 TOUCH_M = 0.015  # m, the box's bottom seen this close above the table's top: it is down, the hands open
 PLACE_OVERLAP, PLACE_REACH = 0.03, 0.1  # m, the box's near face past the table's edge; the most the hands reach
 # forward for it
@@ -106,6 +107,17 @@ class Manipulation:
             return [("withdraw", {s: hands[s] + [-0.12, 0.0, 0.08] for s in SIDES}), ("nominal", self.nominal)]
         return [("nominal", self.nominal)]
 
+    def _touched_down(self, hands: dict, box, table, box_height: float) -> bool:
+        """The box is down: seen resting on the table's top, or the palms held up above where the plan lowers them
+        (their prediction error: the table carries the box)."""
+        if box is not None and table is not None and box[2] - box_height / 2 <= table[0] + TOUCH_M:
+            return True
+        planned = self.reacher.state[:, 0] if self.reacher.state is not None else None
+        if planned is None:
+            return False
+        lag = np.mean([hands[s][2] - planned[3 * k + 2] for k, s in enumerate(SIDES)])
+        return bool(lag > BLOCKED_M)
+
     def busy(self, time: float) -> bool:
         """A grasp, put-down or press under way (the legs stand still for it)."""
         return self.program in ("grasp", "place", "press") and (bool(self.stages) or time < self.stage_end)
@@ -128,9 +140,8 @@ class Manipulation:
             self.program = want
             self.stages = self._stages(want, hands, box, table, box_height, button)
             self.stage_end = -np.inf
-        if (self.stage == "lower" and box is not None and table is not None
-                and box[2] - box_height / 2 <= table[0] + TOUCH_M):  # (seen resting on the top: let go now)
-            self.stage_end = min(self.stage_end, time)
+        if self.stage == "lower" and self._touched_down(hands, box, table, box_height):
+            self.stage_end = min(self.stage_end, time)  # (down: let go now, before the arms press on the table)
         if time >= self.stage_end - 1e-9 and self.stages:
             self.stage, targets = self.stages.pop(0)
             duration = MOTION_TIMES[self.stage]
