@@ -66,6 +66,12 @@ class BoxDoor(Task):
             raise ValueError(f"box-door: --planner must be one of {', '.join(PLANNERS)}, got {planner!r}")
         if spawn not in SPAWNS:
             raise ValueError(f"box-door: --spawn must be one of {', '.join(SPAWNS)}, got {spawn!r}")
+        if planner == "dqn":
+            from aihgm.planners.dqn import DEFAULT_WEIGHTS
+
+            if not DEFAULT_WEIGHTS.exists():
+                raise ValueError(f"box-door --planner dqn: no trained weights at {DEFAULT_WEIGHTS}; train them with "
+                                 "`aihgm train planner --task box-door --install`")
         self.planner, self.spawn = planner, spawn
         self.default_duration = 60.0 if planner == "random" else 120.0
         self.trace: list[tuple] = []
