@@ -1,4 +1,5 @@
-r"""The planning level's belief on the host, every 2 s: a categorical filter over the task, and its free energy.
+r"""The planning level's belief on the host, every 2 s: a categorical filter over the task, its free energy, and
+for a task with its own planning level (:class:`TaskPlanning`, task 1) its sub-goal by a planner.
 
 For stand, reach and walk the level holds the command given on the command line: its state ``task`` has the
 identity transition and the identity likelihood, and the command is seen. One tick is exact Bayesian filtering of
