@@ -160,6 +160,8 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--quick", action="store_true", help="fewer repetitions")
     bench.add_argument("--json", action="store_true")
     bench.set_defaults(func=_bench)
+    train = sub.add_parser("train", help="train a learned part of the model").add_subparsers(dest="what", required=True)
+    importlib.import_module("aihgm.planners.train_cli").add_arguments(train.add_parser("planner", help="the planning level's Double DQN"))
     return parser
 
 
