@@ -27,7 +27,8 @@ from dataclasses import replace
 
 import numpy as np
 
-from aihgm.components.arm_ik import SIDES, TORSO_JOINTS
+from aihgm.body.valkyrie_table import NOMINAL_POSE
+from aihgm.components.arm_ik import TORSO_JOINTS
 from aihgm.components.locomotion import WalkingController, WalkParams
 from aihgm.components.locomotion.route import plan_route
 from aihgm.components.manipulation import PALM_RADIUS, Manipulation
@@ -37,7 +38,7 @@ from aihgm.robot.planning import PLANNERS, TaskPlanning
 from aihgm.robot.runner import Command, Task
 from aihgm.tasks.stand import STANDING_STEP_MARGIN
 from aihgm.tasks.walk import start_pose
-from aihgm.worlds.box_door import BOX_SIZE, TABLE_HEIGHT, TABLE_TOP, TABLES, WALL_X
+from aihgm.worlds.box_door import BOX_SIZE, TABLE_HEIGHT, TABLES, WALL_X
 
 SUCCESS_RADIUS = 0.25  # m, the pelvis from the final goal
 # ``--spawn``: where the robot starts, as in the seed's training spawns: the world's start, or standing at table 1
@@ -101,9 +102,8 @@ class BoxDoor(Task):
     def setup(self, sim, kinematics, estimator):
         self.sim = sim
         rng = np.random.default_rng([self.seed, 5_003])
-        box0 = sim.data.body("box").xpos.copy() if self.spawn != "door" else np.array([*BOX_ON_TABLE2, 0.0])
-        if self.spawn == "door":  # (the seed's spawn at the door: the box already delivered)
-            box0[2] = TABLE_HEIGHT + BOX_SIZE[2] / 2
+        # (the seed's spawn at the door: the box already delivered)
+        box0 = np.array([*BOX_ON_TABLE2, TABLE_HEIGHT + BOX_SIZE[2] / 2]) if self.spawn == "door" else sim.data.body("box").xpos.copy()
         sim.place_object("box_free", box0 + [*rng.uniform(-BOX_JITTER, BOX_JITTER, 2), 0.0])
         params = WalkParams.fast_gait()  # (it steps, standing, when the DCM leaves the feet: as ``aihgm run stand``)
         params = replace(params, catch=replace(params.catch, standing_margin=STANDING_STEP_MARGIN))
@@ -112,8 +112,6 @@ class BoxDoor(Task):
         reacher = ArmReacher(dt=self.walker.p.period)
         self.arm_index = np.array([sim.joints.index(n) for n in reacher.joints])
         self.torso_index = {n: sim.joints.index(n) for n in TORSO_JOINTS}
-        from aihgm.body.valkyrie_table import NOMINAL_POSE
-
         self.nominal_arms = np.array([NOMINAL_POSE[n] for n in reacher.joints])
         self.hands = Manipulation(reacher, self.nominal_arms, BOX_SIZE[1] / 2)
         self.route: list[np.ndarray] = []
@@ -143,8 +141,7 @@ class BoxDoor(Task):
         on_table = 0
         if not in_hands:
             for k, name in enumerate(("table1", "table2"), start=1):
-                x0, y0 = np.subtract(TABLES[name], (0.6, 0.7))
-                if x0 < box[0] < x0 + 1.2 and y0 < box[1] < y0 + 1.4 and -0.05 < box[2] - TABLE_HEIGHT - BOX_SIZE[2] / 2 < 0.1:
+                if self._over(name, box) and -0.05 < box[2] - TABLE_HEIGHT - BOX_SIZE[2] / 2 < 0.1:
                     on_table = k
         door_open = int(self._door_open())
         nominal = int(np.max(np.abs(self.q[self.arm_index] - self.nominal_arms)) < 0.2)
@@ -159,6 +156,11 @@ class BoxDoor(Task):
         between = float(np.linalg.norm((hands["left"] + hands["right"]) / 2 - self.seen["box"]))
         width = BOX_SIZE[1] + 2 * PALM_RADIUS
         return self.hands.holding and width - GRIP_BAND[0] < gap < width + GRIP_BAND[1] and between < 0.12
+
+    def _over(self, table: str, xy) -> bool:
+        """Whether the point ``xy`` lies above the top of ``table`` (the map's footprint)."""
+        x0, y0, x1, y1 = self.sim.world.footprints[table]
+        return bool(x0 < xy[0] < x1 and y0 < xy[1] < y1)
 
     def _door_open(self) -> bool:
         """The door's leaf seen swung away from the wall's plane."""
@@ -195,10 +197,10 @@ class BoxDoor(Task):
     def arms(self, prop, st, time):
         goal, mode = self._subgoal()
         box = self.seen["box"]
-        table = {"table1": "table1", "table2": "table2"}.get(goal)
-        if table is not None:  # (its top's height and its near edge, from the map and the believed pelvis pose)
-            x0, y0, _, _ = self.sim.world.footprints[table]
-            table = (self._to_pelvis([x0, STANCES[goal][1], TABLE_HEIGHT])[[2, 0]])
+        table = None
+        if goal in TABLES:  # (its top's height and its near edge, from the map and the believed pelvis pose)
+            x0 = self.sim.world.footprints[goal][0]
+            table = self._to_pelvis([x0, STANCES[goal][1], TABLE_HEIGHT])[[2, 0]]
         button = (self.seen["button"] + self.st.R.T @ [-BUTTON_HALF_DEPTH, 0.0, 0.0], self.st.R.T @ np.array([-1.0, 0.0, 0.0]))
         return self.hands.update(time, mode, self._standing_at(goal), self.q[self.arm_index], self._torso(), box, table,
                                  BOX_SIZE[2], button, self.gripping)
@@ -254,9 +256,7 @@ class BoxDoor(Task):
     def _box_on_table2(self, sim) -> bool:
         """Ground truth, for the summary only: the box's centre above table 2's top, the box touching the top and
         nothing of the robot (resting on the table, however it lies)."""
-        x, y, _ = sim.data.body("box").xpos
-        (cx, cy) = TABLES["table2"]
-        if not (abs(x - cx) < TABLE_TOP[0] / 2 and abs(y - cy) < TABLE_TOP[1] / 2):
+        if not self._over("table2", sim.data.body("box").xpos):
             return False
         m, d = sim.model, sim.data
         box, top = m.geom("box").id, m.geom("table2_top").id
@@ -309,7 +309,7 @@ def _plot(timeline, trace, out) -> None:
         t = np.arange(len(timeline)) * 2.0
         goals = [plan.SUBGOALS.index(row["goal"]) for row in timeline]
         axes[0].step(t, goals, where="post", color="k", label="sub-goal chosen")
-        for k, (m, labels) in enumerate((("box_in_hands", None), ("box_on_table", None), ("door_open", None))):
+        for k, m in enumerate(("box_in_hands", "box_on_table", "door_open")):
             axes[0].plot(t, [row["observed"][m] + 12.5 + 1.5 * k for row in timeline], ".-", lw=0.8, label=f"seen: {m}")
         axes[0].set_yticks(range(len(plan.SUBGOALS)), plan.SUBGOALS, fontsize=7)
         axes[0].set(xlabel="time (s)", title="the plan: the planning level's sub-goal every 2 s")
